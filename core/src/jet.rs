@@ -1,0 +1,394 @@
+//! Exact derivatives of problem-file functions, taken in the smallest dual space.
+//!
+//! Every function a problem file declares (Lagrangian, mass matrix, forces,
+//! costs, constraints, outputs) is evaluated on a *local* variable vector `x`
+//! (for example `(q, q̇)` for a Lagrangian, `(q, u)` for a force). The macro
+//! knows, from the names each expression mentions, which entries of `x` the
+//! function really depends on: the *active* set. The kernels here seed dual
+//! numbers only for those `K` active entries (a compile-time constant) and keep
+//! the rest as constants, so a force that depends on 3 angles and 6 controls
+//! is differentiated in a 9-dimensional dual space, not a 12-dimensional one.
+//! Results are scattered back into dense arrays over the full local vector.
+//!
+//! Orders:
+//! - [`Order::Value`]: plain `f64`;
+//! - [`Order::Gradient`]: value and gradient/Jacobian (`DualVec<f64, K>`);
+//! - [`Order::Hessian`]: plus Hessians (`Dual2Vec<f64, K>`);
+//! - [`scalar_jet3`] / [`vector_jet3`]: plus the third derivative contracted
+//!   with a direction `w`, `D³f[w]`, needed by the exact Hessian of the NLP
+//!   Lagrangian (`Dual2Vec<Dual64, K>`, the inner dual carrying `w`).
+//!
+//! What does not live here: the meaning of the local vectors (see
+//! [`crate::system`]) and the chain rule through the discrete Lagrangian (see
+//! [`crate::discrete_lagrangian`]).
+
+use nalgebra::Const;
+use num_dual::{Dual2Vec, Dual64, DualVec};
+
+use crate::scalar::{Dual, Real};
+
+/// How many derivatives to compute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Order {
+    /// Values only.
+    Value,
+    /// Values and first derivatives.
+    Gradient,
+    /// Values, first and second derivatives.
+    Hessian,
+}
+
+/// A scalar function of a local variable vector, generic over the number type.
+pub trait ScalarFn {
+    /// Evaluates the function at `x`.
+    fn eval<D: Dual>(&self, x: &[Real<D>]) -> Real<D>;
+}
+
+/// A vector function of a local variable vector, generic over the number type.
+pub trait VectorFn {
+    /// Evaluates the function at `x` into `out`.
+    fn eval<D: Dual>(&self, x: &[Real<D>], out: &mut [Real<D>]);
+}
+
+/// Value and derivatives of a scalar function over `n` local variables.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ScalarJet {
+    /// f(x).
+    pub value: f64,
+    /// ∇f (n).
+    pub grad: Vec<f64>,
+    /// ∇²f (n × n, row-major).
+    pub hess: Vec<f64>,
+    /// D³f[w] (n × n, row-major): the Hessian of ∇f·w; only filled by [`scalar_jet3`].
+    pub third: Vec<f64>,
+}
+
+impl ScalarJet {
+    /// A zeroed jet over `n` variables.
+    pub fn new(n: usize) -> Self {
+        ScalarJet {
+            value: 0.0,
+            grad: vec![0.0; n],
+            hess: vec![0.0; n * n],
+            third: vec![0.0; n * n],
+        }
+    }
+    /// Number of local variables.
+    pub fn dim(&self) -> usize {
+        self.grad.len()
+    }
+    /// Sets everything to zero.
+    pub fn clear(&mut self) {
+        self.value = 0.0;
+        self.grad.fill(0.0);
+        self.hess.fill(0.0);
+        self.third.fill(0.0);
+    }
+}
+
+/// Values and derivatives of a vector function with `m` outputs over `n` local variables.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct VectorJet {
+    /// f(x) (m).
+    pub value: Vec<f64>,
+    /// ∂f/∂x (m × n, row-major).
+    pub jac: Vec<f64>,
+    /// ∂²f_i/∂x² (m blocks of n × n, row-major).
+    pub hess: Vec<f64>,
+    /// D³f_i[w] (m blocks of n × n); only filled by [`vector_jet3`].
+    pub third: Vec<f64>,
+    n: usize,
+}
+
+impl VectorJet {
+    /// A zeroed jet with `m` outputs over `n` variables.
+    pub fn new(m: usize, n: usize) -> Self {
+        VectorJet {
+            value: vec![0.0; m],
+            jac: vec![0.0; m * n],
+            hess: vec![0.0; m * n * n],
+            third: vec![0.0; m * n * n],
+            n,
+        }
+    }
+    /// Number of outputs.
+    pub fn outputs(&self) -> usize {
+        self.value.len()
+    }
+    /// Number of local variables.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+    /// ∂f_i/∂x_j.
+    #[inline]
+    pub fn jac(&self, i: usize, j: usize) -> f64 {
+        self.jac[i * self.n + j]
+    }
+    /// ∂²f_i/∂x_j∂x_k.
+    #[inline]
+    pub fn hess(&self, i: usize, j: usize, k: usize) -> f64 {
+        self.hess[(i * self.n + j) * self.n + k]
+    }
+    /// The Hessian block of output `i` (n × n, row-major).
+    pub fn hess_block(&self, i: usize) -> &[f64] {
+        &self.hess[i * self.n * self.n..(i + 1) * self.n * self.n]
+    }
+    /// Sets everything to zero.
+    pub fn zero(&mut self) {
+        self.value.fill(0.0);
+        self.jac.fill(0.0);
+        self.hess.fill(0.0);
+        self.third.fill(0.0);
+    }
+    fn clear(&mut self, order: Order) {
+        self.value.fill(0.0);
+        if order >= Order::Gradient {
+            self.jac.fill(0.0);
+        }
+        if order >= Order::Hessian {
+            self.hess.fill(0.0);
+        }
+    }
+}
+
+fn constants<D: Dual>(x: &[f64]) -> Vec<Real<D>> {
+    x.iter().map(|&v| Real::constant(v)).collect()
+}
+
+/// f(x) in plain `f64`.
+pub fn scalar_value<F: ScalarFn>(f: &F, x: &[f64]) -> f64 {
+    f.eval::<f64>(&constants(x)).re()
+}
+
+/// Value, gradient and Hessian of a scalar function, differentiating only the
+/// `K` variables listed in `active` (indices into `x`).
+pub fn scalar_jet<const K: usize, F: ScalarFn>(
+    f: &F,
+    x: &[f64],
+    active: &[usize; K],
+    order: Order,
+    out: &mut ScalarJet,
+) {
+    let n = x.len();
+    debug_assert_eq!(out.dim(), n);
+    out.clear();
+    match order {
+        Order::Value => out.value = scalar_value(f, x),
+        Order::Gradient => {
+            let mut xs = constants::<DualVec<f64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            }
+            let y = f.eval(&xs).0;
+            out.value = y.re;
+            if let Some(g) = y.eps.0 {
+                for (a, &i) in active.iter().enumerate() {
+                    out.grad[i] = g[a];
+                }
+            }
+        }
+        Order::Hessian => {
+            let mut xs = constants::<Dual2Vec<f64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            }
+            let y = f.eval(&xs).0;
+            out.value = y.re;
+            if let Some(g) = y.v1.0 {
+                for (a, &i) in active.iter().enumerate() {
+                    out.grad[i] = g[a];
+                }
+            }
+            if let Some(h) = y.v2.0 {
+                for (a, &i) in active.iter().enumerate() {
+                    for (b, &j) in active.iter().enumerate() {
+                        out.hess[i * n + j] = h[(a, b)];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Value, gradient, Hessian and the contracted third derivative `D³f[w]` of a
+/// scalar function, differentiating only the `K` variables in `active`.
+///
+/// The inputs are seeded as `x_i + ε w_i` in an inner `Dual64`, so the ε-part of
+/// the Hessian is exactly `∂²(∇f·w)/∂x²`.
+pub fn scalar_jet3<const K: usize, F: ScalarFn>(
+    f: &F,
+    x: &[f64],
+    active: &[usize; K],
+    w: &[f64],
+    out: &mut ScalarJet,
+) {
+    let n = x.len();
+    debug_assert_eq!(out.dim(), n);
+    debug_assert_eq!(w.len(), n);
+    out.clear();
+    let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
+    for (a, &i) in active.iter().enumerate() {
+        xs[i] = Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
+    }
+    let y = f.eval(&xs).0;
+    out.value = y.re.re;
+    if let Some(g) = y.v1.0 {
+        for (a, &i) in active.iter().enumerate() {
+            out.grad[i] = g[a].re;
+        }
+    }
+    if let Some(h) = y.v2.0 {
+        for (a, &i) in active.iter().enumerate() {
+            for (b, &j) in active.iter().enumerate() {
+                out.hess[i * n + j] = h[(a, b)].re;
+                out.third[i * n + j] = h[(a, b)].eps;
+            }
+        }
+    }
+}
+
+/// f(x) of a vector function in plain `f64`.
+pub fn vector_value<F: VectorFn>(f: &F, x: &[f64], out: &mut [f64]) {
+    let mut ys = vec![Real::<f64>::constant(0.0); out.len()];
+    f.eval(&constants(x), &mut ys);
+    for (o, y) in out.iter_mut().zip(&ys) {
+        *o = y.re();
+    }
+}
+
+/// Values, Jacobian and (for [`Order::Hessian`]) per-output Hessians of a
+/// vector function, differentiating only the `K` variables in `active`.
+pub fn vector_jet<const K: usize, F: VectorFn>(
+    f: &F,
+    x: &[f64],
+    active: &[usize; K],
+    order: Order,
+    out: &mut VectorJet,
+) {
+    let n = x.len();
+    let m = out.outputs();
+    debug_assert_eq!(out.dim(), n);
+    out.clear(order);
+    match order {
+        Order::Value => vector_value(f, x, &mut out.value),
+        Order::Gradient => {
+            let mut xs = constants::<DualVec<f64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            }
+            let mut ys = vec![Real::constant(0.0); m];
+            f.eval(&xs, &mut ys);
+            for (r, y) in ys.into_iter().enumerate() {
+                out.value[r] = y.0.re;
+                if let Some(g) = y.0.eps.0 {
+                    for (a, &i) in active.iter().enumerate() {
+                        out.jac[r * n + i] = g[a];
+                    }
+                }
+            }
+        }
+        Order::Hessian => {
+            let mut xs = constants::<Dual2Vec<f64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            }
+            let mut ys = vec![Real::constant(0.0); m];
+            f.eval(&xs, &mut ys);
+            for (r, y) in ys.into_iter().enumerate() {
+                out.value[r] = y.0.re;
+                if let Some(g) = y.0.v1.0 {
+                    for (a, &i) in active.iter().enumerate() {
+                        out.jac[r * n + i] = g[a];
+                    }
+                }
+                if let Some(h) = y.0.v2.0 {
+                    let block = &mut out.hess[r * n * n..(r + 1) * n * n];
+                    for (a, &i) in active.iter().enumerate() {
+                        for (b, &j) in active.iter().enumerate() {
+                            block[i * n + j] = h[(a, b)];
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Values, Jacobian, Hessians and contracted third derivatives `D³f_i[w]` of a
+/// vector function, differentiating only the `K` variables in `active`.
+pub fn vector_jet3<const K: usize, F: VectorFn>(
+    f: &F,
+    x: &[f64],
+    active: &[usize; K],
+    w: &[f64],
+    out: &mut VectorJet,
+) {
+    let n = x.len();
+    let m = out.outputs();
+    debug_assert_eq!(out.dim(), n);
+    out.clear(Order::Hessian);
+    out.third.fill(0.0);
+    let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
+    for (a, &i) in active.iter().enumerate() {
+        xs[i] = Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
+    }
+    let mut ys = vec![Real::constant(0.0); m];
+    f.eval(&xs, &mut ys);
+    for (r, y) in ys.into_iter().enumerate() {
+        out.value[r] = y.0.re.re;
+        if let Some(g) = y.0.v1.0 {
+            for (a, &i) in active.iter().enumerate() {
+                out.jac[r * n + i] = g[a].re;
+            }
+        }
+        if let Some(h) = y.0.v2.0 {
+            let off = r * n * n;
+            for (a, &i) in active.iter().enumerate() {
+                for (b, &j) in active.iter().enumerate() {
+                    out.hess[off + i * n + j] = h[(a, b)].re;
+                    out.third[off + i * n + j] = h[(a, b)].eps;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// f(x0, x1, x2) = x0² sin(x2) + x2³ (x1 is unused: not active).
+    struct F;
+    impl ScalarFn for F {
+        fn eval<D: Dual>(&self, x: &[Real<D>]) -> Real<D> {
+            x[0] * x[0] * x[2].sin() + x[2].powi(3)
+        }
+    }
+
+    #[test]
+    fn scalar_jets_match_the_analytic_derivatives() {
+        let x = [0.7, -1.3, 0.4];
+        let w = [0.2, 5.0, -0.9];
+        let mut j = ScalarJet::new(3);
+        scalar_jet3::<2, _>(&F, &x, &[0, 2], &w, &mut j);
+        let (x0, x2) = (x[0], x[2]);
+        assert!((j.value - (x0 * x0 * x2.sin() + x2.powi(3))).abs() < 1e-14);
+        assert!((j.grad[0] - 2.0 * x0 * x2.sin()).abs() < 1e-14);
+        assert_eq!(j.grad[1], 0.0);
+        let f02 = 2.0 * x0 * x2.cos();
+        let f22 = -x0 * x0 * x2.sin() + 6.0 * x2;
+        assert!((j.hess[2] - f02).abs() < 1e-14 && (j.hess[6] - f02).abs() < 1e-14);
+        assert!((j.hess[8] - f22).abs() < 1e-14);
+        // D³f[w]: f_000 = 0, f_002 = 2cos, f_022 = -2 x0 sin, f_222 = -x0² cos + 6
+        let t00 = 2.0 * x2.cos() * w[2];
+        let t02 = 2.0 * x2.cos() * w[0] - 2.0 * x0 * x2.sin() * w[2];
+        let t22 = -2.0 * x0 * x2.sin() * w[0] + (-x0 * x0 * x2.cos() + 6.0) * w[2];
+        assert!((j.third[0] - t00).abs() < 1e-13);
+        assert!((j.third[2] - t02).abs() < 1e-13);
+        assert!((j.third[8] - t22).abs() < 1e-13);
+        let mut k = ScalarJet::new(3);
+        scalar_jet::<2, _>(&F, &x, &[0, 2], Order::Hessian, &mut k);
+        assert_eq!(k.hess, j.hess);
+        assert_eq!(k.grad, j.grad);
+    }
+}

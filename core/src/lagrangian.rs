@@ -1,0 +1,316 @@
+//! The continuous Lagrangian `L(q, q̇)` and its exact derivatives.
+//!
+//! Two paths compute the jet of `L` over `y = (q, q̇)` (value, gradient,
+//! Hessian and the contracted third derivative `D³L[w]`):
+//!
+//! - [`general_jet`]: any Lagrangian; num-dual numbers are seeded for the
+//!   entries of `y` the Lagrangian mentions.
+//! - [`mass_matrix_jet`]: a mechanical Lagrangian `L = ½ q̇ᵀ M(q) q̇ − V(q)`.
+//!   `M` and `V` are differentiated in the space of the coordinates they really
+//!   depend on (three angles for a rigid body), and the chain rule to `y` is
+//!   applied once, here, in plain `f64`:
+//!
+//!   ```text
+//!   L_q[a]   = ½ q̇ᵀ M_a q̇ − V_a              L_q̇ = M q̇
+//!   L_qq[ab] = ½ q̇ᵀ M_ab q̇ − V_ab           L_qq̇[a] = M_a q̇        L_q̇q̇ = M
+//!   D³L[w]:  q̇q̇: Σ_c M_c w_c
+//!            qq̇[a]: (Σ_c M_ac w_c) q̇ + M_a w_q̇
+//!            qq[ab]: ½ q̇ᵀ(Σ_c M_abc w_c)q̇ + q̇ᵀ M_ab w_q̇ − Σ_c V_abc w_c
+//!   ```
+//!
+//! Also here: the momentum `p = ∂L/∂q̇` and its inverse (the Legendre
+//! transform), and the Euler–Lagrange acceleration used by reference
+//! integrators. What does not live here: the discrete Lagrangian (see
+//! [`crate::discrete_lagrangian`]).
+
+use std::cell::RefCell;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::jet::{self, Order, ScalarFn, ScalarJet, VectorFn, VectorJet};
+use crate::system::System;
+
+/// Failures of the continuous mechanics.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MechanicsError {
+    /// `∂²L/∂q̇²` is singular: velocities cannot be recovered from momenta.
+    #[error("the kinetic Hessian ∂²L/∂q̇² is singular at q = {q:?}")]
+    SingularKineticHessian {
+        /// The configuration.
+        q: Vec<f64>,
+    },
+    /// Newton's method for `∂L/∂q̇(q, q̇) = p` did not converge.
+    #[error(
+        "could not recover the velocity from the momentum at q = {q:?} (residual {residual:e})"
+    )]
+    LegendreNotConverged {
+        /// The configuration.
+        q: Vec<f64>,
+        /// The final residual norm.
+        residual: f64,
+    },
+    /// A value that should be finite is not.
+    #[error("non-finite value in {what}")]
+    NotFinite {
+        /// What was being computed.
+        what: &'static str,
+    },
+}
+
+/// Jet of a general Lagrangian over `y`, seeding only the `K` entries in `active`.
+pub fn general_jet<const K: usize, F: ScalarFn>(
+    f: &F,
+    y: &[f64],
+    active: &[usize; K],
+    order: Order,
+    w: Option<&[f64]>,
+    out: &mut ScalarJet,
+) {
+    match w {
+        Some(w) => jet::scalar_jet3(f, y, active, w, out),
+        None => jet::scalar_jet(f, y, active, order, out),
+    }
+}
+
+struct MassScratch {
+    m: VectorJet,
+    v: ScalarJet,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Vec<MassScratch>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Jet of `L = ½ q̇ᵀ M(q) q̇ − V(q)` over `y = (q, q̇)`.
+///
+/// `mass` evaluates the `n × n` entries of `M` (row-major) from `q`, depending
+/// only on the `KM` coordinates in `mass_active`; `potential` (if any) depends
+/// only on the `KV` coordinates in `potential_active`.
+#[allow(clippy::too_many_arguments)]
+pub fn mass_matrix_jet<const KM: usize, const KV: usize, FM: VectorFn, FV: ScalarFn>(
+    mass: &FM,
+    mass_active: &[usize; KM],
+    potential: Option<&FV>,
+    potential_active: &[usize; KV],
+    y: &[f64],
+    order: Order,
+    w: Option<&[f64]>,
+    out: &mut ScalarJet,
+) {
+    let n = y.len() / 2;
+    debug_assert_eq!(out.dim(), 2 * n);
+    let (q, v) = y.split_at(n);
+    let mut scratch = SCRATCH
+        .with(|s| s.borrow_mut().pop())
+        .filter(|s| s.m.dim() == n)
+        .unwrap_or_else(|| MassScratch {
+            m: VectorJet::new(n * n, n),
+            v: ScalarJet::new(n),
+        });
+    let MassScratch { m: mj, v: vj } = &mut scratch;
+    let order = if w.is_some() { Order::Hessian } else { order };
+    let wq = w.map(|w| &w[..n]);
+    match wq {
+        Some(wq) => jet::vector_jet3(mass, q, mass_active, wq, mj),
+        None => jet::vector_jet(mass, q, mass_active, order, mj),
+    }
+    match (potential, wq) {
+        (None, _) => vj.clear(),
+        (Some(p), Some(wq)) => jet::scalar_jet3(p, q, potential_active, wq, vj),
+        (Some(p), None) => jet::scalar_jet(p, q, potential_active, order, vj),
+    }
+    assemble(n, mj, vj, v, order, w, out);
+    SCRATCH.with(|s| s.borrow_mut().push(scratch));
+}
+
+/// The chain rule of [`mass_matrix_jet`] (module header), in plain `f64`.
+fn assemble(
+    n: usize,
+    mj: &VectorJet,
+    vj: &ScalarJet,
+    v: &[f64],
+    order: Order,
+    w: Option<&[f64]>,
+    out: &mut ScalarJet,
+) {
+    let d = 2 * n;
+    let mm = |i: usize, j: usize| mj.value[i * n + j];
+    // M_a v  (row a): (M_a v)_i = Σ_j ∂_a M_ij v_j
+    let mav = |a: usize, i: usize| (0..n).map(|j| mj.jac(i * n + j, a) * v[j]).sum::<f64>();
+    let quad = |f: &dyn Fn(usize) -> f64| -> f64 {
+        // vᵀ F v for F_ij = f(i*n+j)
+        let mut s = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                s += v[i] * f(i * n + j) * v[j];
+            }
+        }
+        s
+    };
+    out.value = 0.5 * quad(&|k| mj.value[k]) - vj.value;
+    out.grad.fill(0.0);
+    out.hess.fill(0.0);
+    out.third.fill(0.0);
+    if order == Order::Value {
+        return;
+    }
+    for a in 0..n {
+        out.grad[a] = 0.5 * quad(&|k| mj.jac(k, a)) - vj.grad[a];
+    }
+    for i in 0..n {
+        out.grad[n + i] = (0..n).map(|j| mm(i, j) * v[j]).sum();
+    }
+    if order == Order::Gradient {
+        return;
+    }
+    for a in 0..n {
+        for b in 0..n {
+            out.hess[a * d + b] = 0.5 * quad(&|k| mj.hess(k, a, b)) - vj.hess[a * n + b];
+        }
+        for i in 0..n {
+            let x = mav(a, i);
+            out.hess[a * d + n + i] = x;
+            out.hess[(n + i) * d + a] = x;
+        }
+    }
+    for i in 0..n {
+        for j in 0..n {
+            out.hess[(n + i) * d + n + j] = mm(i, j);
+        }
+    }
+    let Some(w) = w else { return };
+    let (wq, wv) = w.split_at(n);
+    // q̇q̇ block: Σ_c M_c w_c
+    for i in 0..n {
+        for j in 0..n {
+            let k = i * n + j;
+            out.third[(n + i) * d + n + j] = (0..n).map(|c| mj.jac(k, c) * wq[c]).sum();
+        }
+    }
+    // qq̇ block: (Σ_c M_ac w_c) v + M_a w_v
+    for a in 0..n {
+        for i in 0..n {
+            let mut s = 0.0;
+            for j in 0..n {
+                let k = i * n + j;
+                let mac_w: f64 = (0..n).map(|c| mj.hess(k, a, c) * wq[c]).sum();
+                s += mac_w * v[j] + mj.jac(k, a) * wv[j];
+            }
+            out.third[a * d + n + i] = s;
+            out.third[(n + i) * d + a] = s;
+        }
+    }
+    // qq block: ½ vᵀ(Σ_c M_abc w_c)v + vᵀ M_ab w_v − Σ_c V_abc w_c
+    let block = n * n;
+    for a in 0..n {
+        for b in 0..n {
+            let mut s = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    let k = i * n + j;
+                    let m3 = mj.third[k * block + a * n + b];
+                    s += v[i] * (0.5 * m3 * v[j] + mj.hess(k, a, b) * wv[j]);
+                }
+            }
+            out.third[a * d + b] = s - vj.third[a * n + b];
+        }
+    }
+}
+
+/// `y = (q, q̇)` as one vector.
+pub fn stack(q: &[f64], v: &[f64]) -> Vec<f64> {
+    let mut y = Vec::with_capacity(q.len() + v.len());
+    y.extend_from_slice(q);
+    y.extend_from_slice(v);
+    y
+}
+
+/// The momentum `p = ∂L/∂q̇ (q, q̇)`.
+pub fn momentum(sys: &dyn System, q: &[f64], v: &[f64]) -> Vec<f64> {
+    let n = q.len();
+    let mut j = ScalarJet::new(2 * n);
+    sys.lagrangian_jet(&stack(q, v), Order::Gradient, None, &mut j);
+    j.grad[n..].to_vec()
+}
+
+/// The energy `E = p·q̇ − L` at `(q, q̇)`.
+pub fn energy(sys: &dyn System, q: &[f64], v: &[f64]) -> f64 {
+    let n = q.len();
+    let mut j = ScalarJet::new(2 * n);
+    sys.lagrangian_jet(&stack(q, v), Order::Gradient, None, &mut j);
+    (0..n).map(|i| j.grad[n + i] * v[i]).sum::<f64>() - j.value
+}
+
+fn kinetic_block(j: &ScalarJet, n: usize, row0: usize, col0: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(n, n, |i, k| j.hess[(row0 + i) * 2 * n + col0 + k])
+}
+
+/// Inverse Legendre transform: the velocity `q̇` with `∂L/∂q̇(q, q̇) = p`.
+///
+/// Newton's method from `guess`; exact in one step for a Lagrangian quadratic in `q̇`.
+pub fn velocity_from_momentum(
+    sys: &dyn System,
+    q: &[f64],
+    p: &[f64],
+    guess: &[f64],
+) -> Result<Vec<f64>, MechanicsError> {
+    let n = q.len();
+    let mut v = guess.to_vec();
+    let mut j = ScalarJet::new(2 * n);
+    let scale = 1.0 + p.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let mut residual = f64::INFINITY;
+    for _ in 0..50 {
+        sys.lagrangian_jet(&stack(q, &v), Order::Hessian, None, &mut j);
+        let r = DVector::from_fn(n, |i, _| j.grad[n + i] - p[i]);
+        residual = r.amax();
+        if !residual.is_finite() {
+            return Err(MechanicsError::NotFinite {
+                what: "the momentum residual",
+            });
+        }
+        if residual <= 1e-13 * scale {
+            return Ok(v);
+        }
+        let m = kinetic_block(&j, n, n, n);
+        let dv = m
+            .lu()
+            .solve(&r)
+            .ok_or_else(|| MechanicsError::SingularKineticHessian { q: q.to_vec() })?;
+        for i in 0..n {
+            v[i] -= dv[i];
+        }
+    }
+    Err(MechanicsError::LegendreNotConverged {
+        q: q.to_vec(),
+        residual,
+    })
+}
+
+/// The Euler–Lagrange acceleration: `q̈` solving `L_q̇q̇ q̈ = L_q − L_q̇q q̇ + Q(q, u)`.
+pub fn acceleration(
+    sys: &dyn System,
+    q: &[f64],
+    v: &[f64],
+    u: &[f64],
+) -> Result<Vec<f64>, MechanicsError> {
+    let n = q.len();
+    let mut j = ScalarJet::new(2 * n);
+    sys.lagrangian_jet(&stack(q, v), Order::Hessian, None, &mut j);
+    let mut f = VectorJet::new(n, n + u.len());
+    sys.forces_jet(&stack(q, u), Order::Value, &mut f);
+    let rhs = DVector::from_fn(n, |i, _| {
+        let lvq_v: f64 = (0..n).map(|k| j.hess[(n + i) * 2 * n + k] * v[k]).sum();
+        j.grad[i] - lvq_v + f.value[i]
+    });
+    let m = kinetic_block(&j, n, n, n);
+    let a = m
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| MechanicsError::SingularKineticHessian { q: q.to_vec() })?;
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(MechanicsError::NotFinite {
+            what: "the Euler–Lagrange acceleration",
+        });
+    }
+    Ok(a.iter().copied().collect())
+}

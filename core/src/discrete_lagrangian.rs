@@ -70,22 +70,25 @@ impl MidpointMap {
     }
 
     /// `Pᵀ H P` for a symmetric `H` over ȳ (2n × 2n, row-major): the Hessian over z.
+    ///
+    /// With `H = [[A, B], [Bᵀ, E]]` (blocks over `q̄`, `q̇̄`) and `P` as in the
+    /// module header, the four n × n blocks are
+    /// `(q0,q0) = A/4 − (B+Bᵀ)/2h + E/h²`, `(q0,q1) = A/4 + (B−Bᵀ)/2h − E/h²`,
+    /// `(q1,q0)` its transpose, `(q1,q1) = A/4 + (B+Bᵀ)/2h + E/h²`.
     pub fn pull_hessian(&self, hy: &[f64], out: &mut [f64]) {
-        let d = 2 * self.n;
-        // tmp = H P  (2n × 2n), exploiting that P has two non-zeros per column.
-        let mut tmp = vec![0.0; d * d];
-        for r in 0..d {
-            for c in 0..d {
-                let i = c % self.n;
-                tmp[r * d + c] =
-                    hy[r * d + i] * self.p(i, c) + hy[r * d + self.n + i] * self.p(self.n + i, c);
-            }
-        }
-        for r in 0..d {
-            let i = r % self.n;
-            let (p0, p1) = (self.p(i, r), self.p(self.n + i, r));
-            for c in 0..d {
-                out[r * d + c] = p0 * tmp[i * d + c] + p1 * tmp[(self.n + i) * d + c];
+        let n = self.n;
+        let d = 2 * n;
+        let (ih, ih2) = (1.0 / self.h, 1.0 / (self.h * self.h));
+        for i in 0..n {
+            for j in 0..n {
+                let a = 0.25 * hy[i * d + j];
+                let b = hy[i * d + n + j];
+                let bt = hy[(n + i) * d + j];
+                let e = hy[(n + i) * d + n + j] * ih2;
+                out[i * d + j] = a - 0.5 * (b + bt) * ih + e;
+                out[i * d + n + j] = a + 0.5 * (b - bt) * ih - e;
+                out[(n + i) * d + j] = a - 0.5 * (b - bt) * ih - e;
+                out[(n + i) * d + n + j] = a + 0.5 * (b + bt) * ih + e;
             }
         }
     }
@@ -93,6 +96,59 @@ impl MidpointMap {
     /// `∂ȳ/∂h` (only the velocity half is non-zero): `−q̇̄/h`.
     pub fn y_h(&self, i: usize) -> f64 {
         -self.y[self.n + i] / self.h
+    }
+
+    /// Derivatives over `(q0, q1, h)` (size `2n + 1`) of `ψ(z, h) = φ(ȳ(z, h))`
+    /// from the gradient and Hessian of `φ` over `ȳ`:
+    ///
+    /// ```text
+    /// ψ_z = Pᵀ∇φ,  ψ_h = ∇φ·ȳ_h,  ψ_zz = Pᵀ∇²φ P,
+    /// ψ_zh = Pᵀ∇²φ ȳ_h + (∂P/∂h)ᵀ∇φ,  ψ_hh = ȳ_hᵀ∇²φ ȳ_h + ∇φ·ȳ_hh
+    /// ```
+    ///
+    /// `hess_out` (row-major `(2n+1)²`) is filled when `hess` is given.
+    pub fn compose(
+        &self,
+        grad: &[f64],
+        hess: Option<&[f64]>,
+        grad_out: &mut [f64],
+        hess_out: Option<&mut [f64]>,
+    ) {
+        let n = self.n;
+        let d = 2 * n;
+        let e = d + 1;
+        let yh: Vec<f64> = (0..d)
+            .map(|r| if r < n { 0.0 } else { self.y_h(r - n) })
+            .collect();
+        self.pull_gradient(grad, &mut grad_out[..d]);
+        grad_out[d] = (0..d).map(|r| grad[r] * yh[r]).sum();
+        let (Some(hy), Some(out)) = (hess, hess_out) else {
+            return;
+        };
+        let mut zz = vec![0.0; d * d];
+        self.pull_hessian(hy, &mut zz);
+        for r in 0..d {
+            out[r * e..r * e + d].copy_from_slice(&zz[r * d..(r + 1) * d]);
+        }
+        let hyh: Vec<f64> = (0..d)
+            .map(|r| (0..d).map(|c| hy[r * d + c] * yh[c]).sum())
+            .collect();
+        let mut zh = vec![0.0; d];
+        self.pull_gradient(&hyh, &mut zh);
+        let h2 = self.h * self.h;
+        for i in 0..n {
+            zh[i] += grad[n + i] / h2;
+            zh[n + i] -= grad[n + i] / h2;
+        }
+        for r in 0..d {
+            out[r * e + d] = zh[r];
+            out[d * e + r] = zh[r];
+        }
+        let mut hh = 0.0;
+        for r in n..d {
+            hh += yh[r] * hyh[r] + grad[r] * 2.0 * self.y[r] / h2;
+        }
+        out[d * e + d] = hh;
     }
 }
 

@@ -215,6 +215,30 @@ pub fn check_system(sys: &dyn System, points: usize, seed: u64, rtol: f64) -> Ve
             rtol,
             &mut out,
         );
+        let (mut fa, mut fb) = (VectorJet::new(n, n + m), VectorJet::new(n, n + m));
+        sys.forces_jet(&x, Order::Hessian, &mut fa);
+        sys.forces_jet_reference(&x, Order::Hessian, &mut fb);
+        compare(
+            "forces, fast vs generic",
+            &fa.value,
+            &fb.value,
+            1e-12,
+            &mut out,
+        );
+        compare(
+            "forces Jacobian, fast vs generic",
+            &fa.jac,
+            &fb.jac,
+            1e-12,
+            &mut out,
+        );
+        compare(
+            "forces Hessians, fast vs generic",
+            &fa.hess,
+            &fb.hess,
+            1e-12,
+            &mut out,
+        );
         let nc = info.node_constraints.len();
         let ncf = |z: &[f64], o: Order, j: &mut VectorJet| sys.node_constraints_jet(z, o, j);
         vector_checks(
@@ -363,4 +387,90 @@ pub fn check_stage(
     }
     exact_h[d1 * d1 - 1] = s.hess_hh;
     compare("DEL stage Φ Hessian", &exact_h, &hess, rtol, out);
+}
+
+/// Checks the gradient, Jacobian and Lagrangian Hessian of an NLP at `x`
+/// against central differences (the Hessian with multipliers `lambda` and weight `sigma`).
+pub fn check_nlp(
+    nlp: &mut dyn crate::nlp::Nlp,
+    x: &[f64],
+    sigma: f64,
+    lambda: &[f64],
+    rtol: f64,
+) -> Vec<Mismatch> {
+    use crate::nlp::Request;
+    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+    let st = nlp.structure();
+    let mut out = Vec::new();
+    let eval_fc = |nlp: &mut dyn crate::nlp::Nlp, y: &[f64]| -> (f64, Vec<f64>) {
+        let mut f = 0.0;
+        let mut c = vec![0.0; m];
+        nlp.eval(
+            y,
+            Request {
+                objective: Some(&mut f),
+                constraints: Some(&mut c),
+                ..Default::default()
+            },
+        )
+        .expect("evaluation");
+        (f, c)
+    };
+    let dense = |nlp: &mut dyn crate::nlp::Nlp, y: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        let mut g = vec![0.0; n];
+        let mut jv = vec![0.0; st.jacobian_len()];
+        nlp.eval(
+            y,
+            Request {
+                gradient: Some(&mut g),
+                jacobian: Some(&mut jv),
+                ..Default::default()
+            },
+        )
+        .expect("evaluation");
+        let mut jac = vec![0.0; m * n];
+        let mut k = 0;
+        for b in &st.jacobian {
+            for r in 0..b.rows {
+                for &c in &b.cols {
+                    jac[(b.row0 + r) * n + c] += jv[k];
+                    k += 1;
+                }
+            }
+        }
+        (g, jac)
+    };
+    let (g, jac) = dense(nlp, x);
+    let fd_g = central_jacobian(x, 1, &mut |y| vec![eval_fc(nlp, y).0]);
+    compare("NLP gradient", &g, &fd_g, rtol, &mut out);
+    let fd_j = central_jacobian(x, m, &mut |y| eval_fc(nlp, y).1);
+    compare("NLP Jacobian", &jac, &fd_j, rtol, &mut out);
+    // Hessian of σ f + λᵀc from the blocks, against differences of σ∇f + Jᵀλ.
+    let mut hv = vec![0.0; st.hessian_len()];
+    nlp.eval(
+        x,
+        Request {
+            hessian: Some((sigma, lambda, &mut hv)),
+            ..Default::default()
+        },
+    )
+    .expect("evaluation");
+    let mut hess = vec![0.0; n * n];
+    let mut k = 0;
+    for b in &st.hessian {
+        for &a in b {
+            for &c in b {
+                hess[a * n + c] += hv[k];
+                k += 1;
+            }
+        }
+    }
+    let fd_h = central_jacobian(x, n, &mut |y| {
+        let (g, jac) = dense(nlp, y);
+        (0..n)
+            .map(|j| sigma * g[j] + (0..m).map(|i| lambda[i] * jac[i * n + j]).sum::<f64>())
+            .collect()
+    });
+    compare("NLP Lagrangian Hessian", &hess, &fd_h, rtol, &mut out);
+    out
 }

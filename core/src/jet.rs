@@ -353,6 +353,162 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
     }
 }
 
+/// Values and derivatives of a vector function with `m` outputs, stored over
+/// its `k` active variables only (no scatter): the engine's internal form for
+/// the mass-matrix and input-matrix paths, whose chain rules run over the
+/// active set.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CompactJet {
+    /// Number of outputs.
+    pub m: usize,
+    /// Number of active variables.
+    pub k: usize,
+    /// f(x) (m).
+    pub value: Vec<f64>,
+    /// ∂f_r/∂x_a for active a (m × k).
+    pub jac: Vec<f64>,
+    /// ∂²f_r/∂x_a∂x_b (m × k × k).
+    pub hess: Vec<f64>,
+    /// D³f_r[w] restricted to the active set (m × k × k).
+    pub third: Vec<f64>,
+}
+
+impl CompactJet {
+    /// Storage for `m` outputs over `k` active variables.
+    pub fn new(m: usize, k: usize) -> Self {
+        CompactJet {
+            m,
+            k,
+            value: vec![0.0; m],
+            jac: vec![0.0; m * k],
+            hess: vec![0.0; m * k * k],
+            third: vec![0.0; m * k * k],
+        }
+    }
+    /// `∂f_r/∂x_{active[a]}`.
+    #[inline]
+    pub fn jac(&self, r: usize, a: usize) -> f64 {
+        self.jac[r * self.k + a]
+    }
+    /// `∂²f_r/∂x_{active[a]}∂x_{active[b]}`.
+    #[inline]
+    pub fn hess(&self, r: usize, a: usize, b: usize) -> f64 {
+        self.hess[(r * self.k + a) * self.k + b]
+    }
+    /// `(D³f_r[w])_{ab}` over the active set.
+    #[inline]
+    pub fn third(&self, r: usize, a: usize, b: usize) -> f64 {
+        self.third[(r * self.k + a) * self.k + b]
+    }
+}
+
+/// Compact jet of a vector function to `order`, or with `D³f[w]` when `w` is
+/// given, differentiating only the `K` variables in `active`.
+pub fn vector_jet_compact<const K: usize, F: VectorFn>(
+    f: &F,
+    x: &[f64],
+    active: &[usize; K],
+    order: Order,
+    w: Option<&[f64]>,
+    out: &mut CompactJet,
+) {
+    let m = out.m;
+    debug_assert_eq!(out.k, K);
+    let mut write = |r: usize,
+                     re: f64,
+                     g: Option<[f64; K]>,
+                     h: Option<[[f64; K]; K]>,
+                     t: Option<[[f64; K]; K]>| {
+        out.value[r] = re;
+        let gj = &mut out.jac[r * K..(r + 1) * K];
+        match g {
+            Some(g) => gj.copy_from_slice(&g),
+            None => gj.fill(0.0),
+        }
+        let hs = &mut out.hess[r * K * K..(r + 1) * K * K];
+        match h {
+            Some(h) => {
+                for a in 0..K {
+                    hs[a * K..(a + 1) * K].copy_from_slice(&h[a]);
+                }
+            }
+            None => hs.fill(0.0),
+        }
+        let ts = &mut out.third[r * K * K..(r + 1) * K * K];
+        match t {
+            Some(t) => {
+                for a in 0..K {
+                    ts[a * K..(a + 1) * K].copy_from_slice(&t[a]);
+                }
+            }
+            None => ts.fill(0.0),
+        }
+    };
+    match (order, w) {
+        (_, Some(w)) => {
+            let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(
+                    Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a),
+                );
+            }
+            let mut ys = vec![Real::constant(0.0); m];
+            f.eval(&xs, &mut ys);
+            for (r, y) in ys.into_iter().enumerate() {
+                let y = y.0;
+                let g = y.v1.0.map(|g| std::array::from_fn(|a| g[a].re));
+                let (h, t) = match y.v2.0 {
+                    Some(h) => (
+                        Some(std::array::from_fn(|a| {
+                            std::array::from_fn(|b| h[(a, b)].re)
+                        })),
+                        Some(std::array::from_fn(|a| {
+                            std::array::from_fn(|b| h[(a, b)].eps)
+                        })),
+                    ),
+                    None => (None, None),
+                };
+                write(r, y.re.re, g, h, t);
+            }
+        }
+        (Order::Value, None) => {
+            let mut ys = vec![Real::<f64>::constant(0.0); m];
+            f.eval(&constants(x), &mut ys);
+            for (r, y) in ys.into_iter().enumerate() {
+                write(r, y.re(), None, None, None);
+            }
+        }
+        (Order::Gradient, None) => {
+            let mut xs = constants::<DualVec<f64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            }
+            let mut ys = vec![Real::constant(0.0); m];
+            f.eval(&xs, &mut ys);
+            for (r, y) in ys.into_iter().enumerate() {
+                let g = y.0.eps.0.map(|g| std::array::from_fn(|a| g[a]));
+                write(r, y.0.re, g, None, None);
+            }
+        }
+        (Order::Hessian, None) => {
+            let mut xs = constants::<Dual2Vec<f64, Const<K>>>(x);
+            for (a, &i) in active.iter().enumerate() {
+                xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            }
+            let mut ys = vec![Real::constant(0.0); m];
+            f.eval(&xs, &mut ys);
+            for (r, y) in ys.into_iter().enumerate() {
+                let y = y.0;
+                let g = y.v1.0.map(|g| std::array::from_fn(|a| g[a]));
+                let h =
+                    y.v2.0
+                        .map(|h| std::array::from_fn(|a| std::array::from_fn(|b| h[(a, b)])));
+                write(r, y.re, g, h, None);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

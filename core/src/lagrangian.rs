@@ -27,7 +27,7 @@ use std::cell::RefCell;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::jet::{self, Order, ScalarFn, ScalarJet, VectorFn, VectorJet};
+use crate::jet::{self, CompactJet, Order, ScalarFn, ScalarJet, VectorFn, VectorJet};
 use crate::system::System;
 
 /// Failures of the continuous mechanics.
@@ -55,6 +55,9 @@ pub enum MechanicsError {
         /// What was being computed.
         what: &'static str,
     },
+    /// Inputs of the wrong size or out of range.
+    #[error("invalid input: {0}")]
+    Input(String),
 }
 
 /// Jet of a general Lagrangian over `y`, seeding only the `K` entries in `active`.
@@ -73,7 +76,7 @@ pub fn general_jet<const K: usize, F: ScalarFn>(
 }
 
 struct MassScratch {
-    m: VectorJet,
+    m: CompactJet,
     v: ScalarJet,
 }
 
@@ -102,31 +105,31 @@ pub fn mass_matrix_jet<const KM: usize, const KV: usize, FM: VectorFn, FV: Scala
     let (q, v) = y.split_at(n);
     let mut scratch = SCRATCH
         .with(|s| s.borrow_mut().pop())
-        .filter(|s| s.m.dim() == n)
+        .filter(|s| s.m.m == n * n && s.m.k == KM)
         .unwrap_or_else(|| MassScratch {
-            m: VectorJet::new(n * n, n),
+            m: CompactJet::new(n * n, KM),
             v: ScalarJet::new(n),
         });
     let MassScratch { m: mj, v: vj } = &mut scratch;
     let order = if w.is_some() { Order::Hessian } else { order };
     let wq = w.map(|w| &w[..n]);
-    match wq {
-        Some(wq) => jet::vector_jet3(mass, q, mass_active, wq, mj),
-        None => jet::vector_jet(mass, q, mass_active, order, mj),
-    }
+    jet::vector_jet_compact(mass, q, mass_active, order, wq, mj);
     match (potential, wq) {
         (None, _) => vj.clear(),
         (Some(p), Some(wq)) => jet::scalar_jet3(p, q, potential_active, wq, vj),
         (Some(p), None) => jet::scalar_jet(p, q, potential_active, order, vj),
     }
-    assemble(n, mj, vj, v, order, w, out);
+    assemble(n, mass_active, mj, vj, v, order, w, out);
     SCRATCH.with(|s| s.borrow_mut().push(scratch));
 }
 
-/// The chain rule of [`mass_matrix_jet`] (module header), in plain `f64`.
+/// The chain rule of [`mass_matrix_jet`] (module header), in plain `f64`,
+/// over the active coordinates `act` of `M` (`a`, `b`, `c` index `act`).
+#[allow(clippy::too_many_arguments)]
 fn assemble(
     n: usize,
-    mj: &VectorJet,
+    act: &[usize],
+    mj: &CompactJet,
     vj: &ScalarJet,
     v: &[f64],
     order: Order,
@@ -134,85 +137,98 @@ fn assemble(
     out: &mut ScalarJet,
 ) {
     let d = 2 * n;
-    let mm = |i: usize, j: usize| mj.value[i * n + j];
-    // M_a v  (row a): (M_a v)_i = Σ_j ∂_a M_ij v_j
-    let mav = |a: usize, i: usize| (0..n).map(|j| mj.jac(i * n + j, a) * v[j]).sum::<f64>();
-    let quad = |f: &dyn Fn(usize) -> f64| -> f64 {
-        // vᵀ F v for F_ij = f(i*n+j)
-        let mut s = 0.0;
-        for i in 0..n {
-            for j in 0..n {
-                s += v[i] * f(i * n + j) * v[j];
-            }
-        }
-        s
-    };
-    out.value = 0.5 * quad(&|k| mj.value[k]) - vj.value;
+    let k = act.len();
+    let ent = |i: usize, j: usize| i * n + j;
+    // M v
+    let mv: Vec<f64> = (0..n)
+        .map(|i| (0..n).map(|j| mj.value[ent(i, j)] * v[j]).sum())
+        .collect();
+    out.value = 0.5 * (0..n).map(|i| v[i] * mv[i]).sum::<f64>() - vj.value;
     out.grad.fill(0.0);
     out.hess.fill(0.0);
     out.third.fill(0.0);
     if order == Order::Value {
         return;
     }
-    for a in 0..n {
-        out.grad[a] = 0.5 * quad(&|k| mj.jac(k, a)) - vj.grad[a];
+    // (M_a v)_i = Σ_j ∂_a M_ij v_j
+    let mut mav = vec![0.0; k * n];
+    for a in 0..k {
+        for i in 0..n {
+            mav[a * n + i] = (0..n).map(|j| mj.jac(ent(i, j), a) * v[j]).sum();
+        }
+    }
+    for (a, &ca) in act.iter().enumerate() {
+        out.grad[ca] = 0.5 * (0..n).map(|i| v[i] * mav[a * n + i]).sum::<f64>();
     }
     for i in 0..n {
-        out.grad[n + i] = (0..n).map(|j| mm(i, j) * v[j]).sum();
+        out.grad[i] -= vj.grad[i];
+        out.grad[n + i] = mv[i];
     }
     if order == Order::Gradient {
         return;
     }
-    for a in 0..n {
-        for b in 0..n {
-            out.hess[a * d + b] = 0.5 * quad(&|k| mj.hess(k, a, b)) - vj.hess[a * n + b];
+    // vᵀ M_ab v, and the blocks qq̇ = M_a v, q̇q̇ = M.
+    for (a, &ca) in act.iter().enumerate() {
+        for (b, &cb) in act.iter().enumerate() {
+            let mut s = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    s += v[i] * mj.hess(ent(i, j), a, b) * v[j];
+                }
+            }
+            out.hess[ca * d + cb] = 0.5 * s;
         }
         for i in 0..n {
-            let x = mav(a, i);
-            out.hess[a * d + n + i] = x;
-            out.hess[(n + i) * d + a] = x;
+            let x = mav[a * n + i];
+            out.hess[ca * d + n + i] = x;
+            out.hess[(n + i) * d + ca] = x;
         }
     }
     for i in 0..n {
         for j in 0..n {
-            out.hess[(n + i) * d + n + j] = mm(i, j);
+            out.hess[i * d + j] -= vj.hess[i * n + j];
+            out.hess[(n + i) * d + n + j] = mj.value[ent(i, j)];
         }
     }
     let Some(w) = w else { return };
     let (wq, wv) = w.split_at(n);
+    let wa: Vec<f64> = act.iter().map(|&c| wq[c]).collect();
     // q̇q̇ block: Σ_c M_c w_c
     for i in 0..n {
         for j in 0..n {
-            let k = i * n + j;
-            out.third[(n + i) * d + n + j] = (0..n).map(|c| mj.jac(k, c) * wq[c]).sum();
+            out.third[(n + i) * d + n + j] = (0..k).map(|c| mj.jac(ent(i, j), c) * wa[c]).sum();
         }
     }
-    // qq̇ block: (Σ_c M_ac w_c) v + M_a w_v
-    for a in 0..n {
+    for (a, &ca) in act.iter().enumerate() {
+        // qq̇ block: (Σ_c M_ac w_c) v + M_a w_q̇
         for i in 0..n {
             let mut s = 0.0;
             for j in 0..n {
-                let k = i * n + j;
-                let mac_w: f64 = (0..n).map(|c| mj.hess(k, a, c) * wq[c]).sum();
-                s += mac_w * v[j] + mj.jac(k, a) * wv[j];
+                let e = ent(i, j);
+                let mac_w: f64 = (0..k).map(|c| mj.hess(e, a, c) * wa[c]).sum();
+                s += mac_w * v[j] + mj.jac(e, a) * wv[j];
             }
-            out.third[a * d + n + i] = s;
-            out.third[(n + i) * d + a] = s;
+            out.third[ca * d + n + i] = s;
+            out.third[(n + i) * d + ca] = s;
         }
-    }
-    // qq block: ½ vᵀ(Σ_c M_abc w_c)v + vᵀ M_ab w_v − Σ_c V_abc w_c
-    let block = n * n;
-    for a in 0..n {
-        for b in 0..n {
+        // qq block: ½ vᵀ(Σ_c M_abc w_c)v + vᵀ M_ab w_q̇
+        for (b, &cb) in act.iter().enumerate() {
             let mut s = 0.0;
             for i in 0..n {
+                let mut row = 0.0;
                 for j in 0..n {
-                    let k = i * n + j;
-                    let m3 = mj.third[k * block + a * n + b];
-                    s += v[i] * (0.5 * m3 * v[j] + mj.hess(k, a, b) * wv[j]);
+                    let e = ent(i, j);
+                    row += 0.5 * mj.third(e, a, b) * v[j] + mj.hess(e, a, b) * wv[j];
                 }
+                s += v[i] * row;
             }
-            out.third[a * d + b] = s - vj.third[a * n + b];
+            out.third[ca * d + cb] = s;
+        }
+    }
+    // − Σ_c V_abc w_c
+    for i in 0..n {
+        for j in 0..n {
+            out.third[i * d + j] -= vj.third[i * n + j];
         }
     }
 }
@@ -293,7 +309,19 @@ pub fn acceleration(
     v: &[f64],
     u: &[f64],
 ) -> Result<Vec<f64>, MechanicsError> {
+    let info = sys.info();
     let n = q.len();
+    if n != info.nq() || v.len() != n || u.len() != info.nu() {
+        return Err(MechanicsError::Input(format!(
+            "{} has {} coordinates and {} controls; got q, q̇, u of lengths {}, {}, {}",
+            info.name,
+            info.nq(),
+            info.nu(),
+            n,
+            v.len(),
+            u.len()
+        )));
+    }
     let mut j = ScalarJet::new(2 * n);
     sys.lagrangian_jet(&stack(q, v), Order::Hessian, None, &mut j);
     let mut f = VectorJet::new(n, n + u.len());

@@ -8,13 +8,21 @@
 
 pub mod discrete_lagrangian;
 pub mod fd_check;
+pub mod forces;
+pub mod instance;
 pub mod integrator;
 pub mod jet;
 pub mod lagrangian;
+pub mod nlp;
+pub mod ocp;
+pub mod plot;
 pub mod rotation;
 pub mod scalar;
+pub mod sqp;
 pub mod system;
+pub mod transcription;
 
+pub use nalgebra;
 pub use scalar::{Dual, Real};
 pub use system::{Problem, ProblemError, System, SystemInfo};
 
@@ -53,6 +61,28 @@ pub mod __private {
     pub trait IntoSquare<D: Dual, const N: usize> {
         /// The matrix as nested arrays.
         fn into_square(self) -> [[Real<D>; N]; N];
+    }
+
+    /// Conversion of an `input_matrix` body to `[[Real<D>; M]; N]`.
+    pub trait IntoMatrix<D: Dual, const N: usize, const M: usize> {
+        /// The matrix as nested arrays (N rows of M).
+        fn into_matrix(self) -> [[Real<D>; M]; N];
+    }
+
+    impl<D: Dual, E: Into<Real<D>> + Copy, const N: usize, const M: usize> IntoMatrix<D, N, M>
+        for [[E; M]; N]
+    {
+        fn into_matrix(self) -> [[Real<D>; M]; N] {
+            self.map(|row| row.map(Into::into))
+        }
+    }
+
+    impl<D: Dual, const N: usize, const M: usize> IntoMatrix<D, N, M>
+        for nalgebra::SMatrix<Real<D>, N, M>
+    {
+        fn into_matrix(self) -> [[Real<D>; M]; N] {
+            std::array::from_fn(|i| std::array::from_fn(|j| self[(i, j)]))
+        }
     }
 
     impl<D: Dual, E: Into<Real<D>> + Copy, const N: usize> IntoSquare<D, N> for [[E; N]; N] {

@@ -90,6 +90,8 @@ pub struct SystemInfo {
     pub has_midpoint_cost: bool,
     /// Whether the Lagrangian is given as `½ q̇ᵀM(q)q̇ − V(q)` (structured derivatives).
     pub mass_matrix_form: bool,
+    /// Whether the forces are given as `Q = B(q) u` (structured derivatives).
+    pub input_matrix_form: bool,
     /// The terminal configuration the file prescribes.
     pub terminal: TerminalConfiguration,
     /// The terminal velocity the file prescribes.
@@ -173,6 +175,10 @@ pub trait System: Send + Sync {
     }
     /// Jet of the generalized forces `Q(q, u)` (n outputs) over `(q, u)`.
     fn forces_jet(&self, x: &[f64], order: Order, out: &mut VectorJet);
+    /// Jet of the forces by the fully generic path (all of `(q, u)` seeded); for tests.
+    fn forces_jet_reference(&self, x: &[f64], order: Order, out: &mut VectorJet) {
+        self.forces_jet(x, order, out)
+    }
     /// Jet of the node cost `K(q, u)` over `(q, u)` (zero if none is declared).
     fn node_cost_jet(&self, x: &[f64], order: Order, out: &mut ScalarJet);
     /// Jet of the midpoint cost over `(q̄, q̇̄)` (zero if none is declared).

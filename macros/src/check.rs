@@ -125,12 +125,6 @@ fn scan_stream(
                     continue;
                 }
                 // `let q = ...` or `|q|` shadows: not ours either (rare; we do not track scopes).
-                if !allowed.contains(&root) {
-                    return Err(syn::Error::new(id.span(), why(root)));
-                }
-                if uses.first[root as usize].is_none() {
-                    uses.first[root as usize] = Some(id.span());
-                }
                 let field = match (tokens.get(i + 1), tokens.get(i + 2), tokens.get(i + 3)) {
                     (Some(TokenTree::Punct(dot)), Some(TokenTree::Ident(f)), next)
                         if dot.as_char() == '.' =>
@@ -140,6 +134,15 @@ fn scan_stream(
                     }
                     _ => None,
                 };
+                if !allowed.contains(&root) {
+                    // Underline `u.tau` whole, or the bare `u`.
+                    let end = if field.is_some() { i + 3 } else { i + 1 };
+                    let used: TokenStream = tokens[i..end].iter().cloned().collect();
+                    return Err(syn::Error::new_spanned(used, why(root)));
+                }
+                if uses.first[root as usize].is_none() {
+                    uses.first[root as usize] = Some(id.span());
+                }
                 let list = names.list(root);
                 match field {
                     Some(f) => {

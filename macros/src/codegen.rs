@@ -52,13 +52,26 @@ fn doc_string(file: &ProblemFile) -> String {
     lines.join("\n")
 }
 
+/// The terminal and time declarations; what a file leaves out is `Any`, or
+/// for a variant (`base` given) what its base declares.
 fn terminal_tokens(
     k: &TokenStream,
     file: &ProblemFile,
     outputs: Option<&[String]>,
+    base: Option<&syn::Path>,
 ) -> syn::Result<(TokenStream, TokenStream, TokenStream)> {
-    let mut conf = quote!(#k::system::TerminalConfiguration::Any);
-    let mut vel = quote!(#k::system::TerminalVelocity::Any);
+    let (mut conf, mut vel, default_time) = match base {
+        Some(b) => (
+            quote!(#b::INFO.terminal),
+            quote!(#b::INFO.terminal_velocity),
+            quote!(#b::INFO.time),
+        ),
+        None => (
+            quote!(#k::system::TerminalConfiguration::Any),
+            quote!(#k::system::TerminalVelocity::Any),
+            quote!(#k::system::TimeMode::Any),
+        ),
+    };
     if let Some(t) = &file.terminal {
         if let Some(c) = &t.configuration {
             let s = c.to_string();
@@ -100,7 +113,7 @@ fn terminal_tokens(
         let _ = t.span;
     }
     let time = match &file.time {
-        None => quote!(#k::system::TimeMode::Any),
+        None => default_time,
         Some(t) => match t.to_string().as_str() {
             "fixed" => quote!(#k::system::TimeMode::Fixed),
             "free" => quote!(#k::system::TimeMode::Free),
@@ -126,6 +139,7 @@ fn variant(k: &TokenStream, file: &ProblemFile, base: &syn::Path) -> syn::Result
         && file.mass_matrix.is_none()
         && file.potential.is_none()
         && file.forces.is_none()
+        && file.input_matrix.is_none()
         && file.cost.is_none()
         && file.midpoint_cost.is_none()
         && file.constraints.is_empty()
@@ -145,14 +159,45 @@ fn variant(k: &TokenStream, file: &ProblemFile, base: &syn::Path) -> syn::Result
     let attrs = &file.attrs;
     let doc = lit(&doc_string(file));
     let name_lit = lit(&name.to_string());
-    let (conf, vel, time) = terminal_tokens(k, file, None)?;
+    let (conf, vel, time) = terminal_tokens(k, file, None, Some(base))?;
     let mut checks = TokenStream::new();
     if let Some(t) = &file.terminal
         && let Some(c) = &t.configuration
         && !matches!(c.to_string().as_str(), "q" | "any" | "free")
     {
-        let konst = format_ident!("__OUTPUT_{}", c, span = c.span());
-        checks.extend(quote_spanned! {c.span()=> const _: usize = #base::#konst; });
+        // The base's outputs are known only to the compiler: look the name up
+        // in a constant, so that a wrong name fails with a message at it.
+        let out_name = lit(&c.to_string());
+        let message = lit(&format!(
+            "terminal configuration `{c}` is neither `q`, `free`, `any` nor an output of `{}`",
+            quote!(#base).to_string().replace(' ', "")
+        ));
+        checks.extend(quote_spanned! {c.span()=>
+            const _: () = {
+                const fn same(a: &str, b: &str) -> bool {
+                    let (a, b) = (a.as_bytes(), b.as_bytes());
+                    if a.len() != b.len() {
+                        return false;
+                    }
+                    let mut i = 0;
+                    while i < a.len() {
+                        if a[i] != b[i] {
+                            return false;
+                        }
+                        i += 1;
+                    }
+                    true
+                }
+                let outputs = #base::INFO.outputs;
+                let mut i = 0;
+                let mut found = false;
+                while i < outputs.len() {
+                    found |= same(outputs[i].name, #out_name);
+                    i += 1;
+                }
+                ::core::assert!(found, #message);
+            };
+        });
     }
     Ok(quote! {
         #(#attrs)*
@@ -197,6 +242,7 @@ fn variant(k: &TokenStream, file: &ProblemFile, base: &syn::Path) -> syn::Result
                 self.0.lagrangian_jet_reference(y, order, w, out)
             }
             fn forces_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) { self.0.forces_jet(x, order, out) }
+            fn forces_jet_reference(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) { self.0.forces_jet_reference(x, order, out) }
             fn node_cost_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::ScalarJet) { self.0.node_cost_jet(x, order, out) }
             fn midpoint_cost_jet(&self, y: &[f64], order: #k::jet::Order, out: &mut #k::jet::ScalarJet) { self.0.midpoint_cost_jet(y, order, out) }
             fn node_constraints_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) { self.0.node_constraints_jet(x, order, out) }
@@ -241,14 +287,22 @@ fn normalize(
     let mut uses = uses;
     if c.ops.len() == 2 {
         if uses[0].any() || uses[2].any() {
-            return Err(syn::Error::new(
-                c.span,
-                format!("in `{text}` the outer sides of a two-sided constraint must be constants"),
+            let side = if uses[0].any() {
+                &c.parts[0]
+            } else {
+                &c.parts[2]
+            };
+            return Err(syn::Error::new_spanned(
+                side,
+                format!(
+                    "in `{text}` the outer sides of a two-sided constraint must be constants; \
+                     write two one-sided constraints instead"
+                ),
             ));
         }
         if !uses[1].any() {
-            return Err(syn::Error::new(
-                c.span,
+            return Err(syn::Error::new_spanned(
+                &c.tokens,
                 format!("`{text}` involves no coordinate, velocity or control"),
             ));
         }
@@ -270,8 +324,8 @@ fn normalize(
     let zero: Expr = syn::parse_quote!(0.0);
     let (expr, lo, hi, u) = match (uses[0].any(), uses[1].any()) {
         (false, false) => {
-            return Err(syn::Error::new(
-                c.span,
+            return Err(syn::Error::new_spanned(
+                &c.tokens,
                 format!("`{text}` involves no coordinate, velocity or control"),
             ));
         }
@@ -328,13 +382,21 @@ fn why_for(section: &'static str) -> impl Fn(Root) -> String {
         ("lagrangian", Root::U) => {
             "controls cannot appear in the Lagrangian: a control acts through `forces`".into()
         }
-        ("mass_matrix" | "potential", Root::U) => {
+        ("mass_matrix" | "potential" | "input_matrix", Root::U) => {
             format!("controls cannot appear in the `{section}`: a control acts through `forces`")
+        }
+        ("input_matrix", Root::Qd) => {
+            "the `input_matrix` depends on the configuration `q` only".into()
         }
         ("mass_matrix" | "potential", Root::Qd) => format!(
             "the `{section}` depends on the configuration `q` only; velocities enter through `½ qdᵀ M qd`"
         ),
-        ("forces" | "cost" | "constraints" | "outputs", Root::Qd) => format!(
+        ("forces", Root::Qd) => {
+            "the forces are `Q(q, u)`: they cannot depend on the velocities `qd` \
+             (velocity-dependent forces such as damping are not supported)"
+                .into()
+        }
+        ("cost" | "constraints" | "outputs", Root::Qd) => format!(
             "velocities `qd` live at interval midpoints, not at nodes: use them in `midpoint_cost` or \
              `midpoint_constraints`, not in `{section}`"
         ),
@@ -353,35 +415,50 @@ fn why_for(section: &'static str) -> impl Fn(Root) -> String {
     }
 }
 
-/// The body of `mass_matrix`: a nested array literal gets its entries
-/// converted one by one (so `f64` and `Real` entries mix); anything else goes
-/// through `IntoSquare` (nested arrays, nalgebra matrices).
-fn square_body(k: &TokenStream, body: &syn::Block, n: usize) -> syn::Result<TokenStream> {
+/// The body of `mass_matrix` or `input_matrix`: a nested array literal gets
+/// its entries converted one by one (so `f64` and `Real` entries mix);
+/// anything else goes through `IntoMatrix` (nested arrays, nalgebra matrices).
+fn matrix_body(
+    k: &TokenStream,
+    body: &syn::Block,
+    rows: usize,
+    cols: usize,
+    what: &str,
+    span: Span,
+) -> syn::Result<TokenStream> {
     let (init, tail) = match body.stmts.split_last() {
         Some((syn::Stmt::Expr(e, None), init)) => (init, e),
         _ => {
             return Err(syn::Error::new(
-                proc_macro2::Span::call_site(),
-                "`mass_matrix` must end with the matrix: `[[m11, m12], [m21, m22]]` or a nalgebra matrix",
+                span,
+                format!(
+                    "`{what}` must end with the matrix: `[[a, b], [c, d]]` or a nalgebra matrix"
+                ),
             ));
         }
     };
-    if let Expr::Array(rows) = tail
-        && rows.elems.iter().all(|r| matches!(r, Expr::Array(_)))
+    if let Expr::Array(rs) = tail
+        && rs.elems.iter().all(|r| matches!(r, Expr::Array(_)))
     {
-        if rows.elems.len() != n {
+        if rs.elems.len() != rows {
             return Err(syn::Error::new_spanned(
                 tail,
-                format!("the mass matrix must have {n} rows, one per coordinate"),
+                format!(
+                    "the {what} must have {rows} rows, one per coordinate; this one has {}",
+                    rs.elems.len()
+                ),
             ));
         }
         let mut out_rows = Vec::new();
-        for r in &rows.elems {
+        for r in &rs.elems {
             let Expr::Array(r) = r else { unreachable!() };
-            if r.elems.len() != n {
+            if r.elems.len() != cols {
                 return Err(syn::Error::new_spanned(
                     r,
-                    format!("each row of the mass matrix must have {n} entries"),
+                    format!(
+                        "each row of the {what} must have {cols} entries; this one has {}",
+                        r.elems.len()
+                    ),
                 ));
             }
             let es: Vec<&Expr> = r.elems.iter().collect();
@@ -389,7 +466,12 @@ fn square_body(k: &TokenStream, body: &syn::Block, n: usize) -> syn::Result<Toke
         }
         return Ok(quote!({ #(#init)* [#(#out_rows),*] }));
     }
-    Ok(quote!(#k::__private::IntoSquare::<D, #n>::into_square({ #(#init)* #tail })))
+    // Spanned at the user's matrix, so that a matrix of the wrong size is
+    // reported there rather than at the whole `problem!` call.
+    let span = syn::spanned::Spanned::span(tail);
+    Ok(quote_spanned! {span=>
+        #k::__private::IntoMatrix::<D, #rows, #cols>::into_matrix({ #(#init)* #tail })
+    })
 }
 
 /// Generates everything for one problem file.
@@ -470,6 +552,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
     let qd_id = Ident::new("qd", name.span());
     let u_id = Ident::new("u", name.span());
     let coords_ty = format_ident!("{}Coords", name);
+    let lag_kernel = format_ident!("__{}Lagrangian", name);
     let controls_ty = format_ident!("{}Controls", name);
     let coord_lits: Vec<LitStr> = names.coords.iter().map(|s| lit(s)).collect();
     let control_lits: Vec<LitStr> = names.controls.iter().map(|s| lit(s)).collect();
@@ -527,16 +610,16 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         };
         lagrangian_jet = quote! {
             fn lagrangian_jet(&self, y: &[f64], order: #k::jet::Order, w: ::core::option::Option<&[f64]>, out: &mut #k::jet::ScalarJet) {
-                #k::lagrangian::general_jet::<#kk, _>(&__Lagrangian(self), y, &#list, order, w, out)
+                #k::lagrangian::general_jet::<#kk, _>(&#lag_kernel(self), y, &#list, order, w, out)
             }
             fn lagrangian_jet_reference(&self, y: &[f64], order: #k::jet::Order, w: ::core::option::Option<&[f64]>, out: &mut #k::jet::ScalarJet) {
-                #k::lagrangian::general_jet::<#y_all_len, _>(&__Lagrangian(self), y, &#y_all_list, order, w, out)
+                #k::lagrangian::general_jet::<#y_all_len, _>(&#lag_kernel(self), y, &#y_all_list, order, w, out)
             }
         };
     } else if let Some(mm) = &file.mass_matrix {
         let uses_m = scan(&mm.body, &names, &[Root::Q], &why_for("mass_matrix"))?;
         let (km, mlist) = index_list(uses_m.q.iter().copied());
-        let mass_body = square_body(k, &mm.body, n)?;
+        let mass_body = matrix_body(k, &mm.body, n, n, "mass matrix", mm.keyword.span())?;
         let (kv, vlist, pot_body, has_pot) = match &file.potential {
             Some(p) => {
                 let uses_v = scan(&p.body, &names, &[Root::Q], &why_for("potential"))?;
@@ -600,7 +683,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                 #k::lagrangian::mass_matrix_jet::<#km, #kv, _, _>(&__Mass(self), &#mlist, #pot_arg, &#vlist, y, order, w, out)
             }
             fn lagrangian_jet_reference(&self, y: &[f64], order: #k::jet::Order, w: ::core::option::Option<&[f64]>, out: &mut #k::jet::ScalarJet) {
-                #k::lagrangian::general_jet::<#y_all_len, _>(&__Lagrangian(self), y, &#y_all_list, order, w, out)
+                #k::lagrangian::general_jet::<#y_all_len, _>(&#lag_kernel(self), y, &#y_all_list, order, w, out)
             }
         };
     } else {
@@ -614,86 +697,172 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
     }
 
     // ---- forces ----
-    let (forces_fn, forces_jet) = match &file.forces {
-        Some(f) => {
-            let mut uses = Uses::default();
-            for s in &f.body.stmts {
-                uses.merge(scan(s, &names, &[Root::Q, Root::U], &why_for("forces"))?);
-            }
-            let mut seen: Vec<Ident> = Vec::new();
-            let mut assigns = TokenStream::new();
-            for e in &f.body.entries {
-                let Some(i) = names.coords.iter().position(|c| *c == e.coord.to_string()) else {
-                    return Err(syn::Error::new(
-                        e.coord.span(),
-                        format!(
-                            "`{}` is not a coordinate; forces are given per coordinate ({})",
-                            e.coord,
-                            names.coords.join(", ")
-                        ),
-                    ));
-                };
-                if seen.contains(&e.coord) {
-                    return Err(syn::Error::new(
-                        e.coord.span(),
-                        format!("the force on `{}` is given twice", e.coord),
-                    ));
+    let xa_all: Vec<usize> = (0..n + m).collect();
+    let (xa_len, xa_list) = index_list(xa_all);
+    let forces_reference = quote! {
+        fn forces_jet_reference(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
+            struct __FR<'a>(&'a #name);
+            impl #k::jet::VectorFn for __FR<'_> {
+                fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
+                    let q = #coords_ty::from_slice(&x[..#n]);
+                    let u = #controls_ty::from_slice(&x[#n..]);
+                    out.copy_from_slice(&self.0.forces(&q, &u).to_array());
                 }
-                seen.push(e.coord.clone());
-                uses.merge(scan(
-                    &e.value,
-                    &names,
-                    &[Root::Q, Root::U],
-                    &why_for("forces"),
-                )?);
-                let c = &coords[i];
-                let v = &e.value;
-                assigns.extend(quote! { __f.#c = #k::Real::<D>::from(#v); });
             }
-            let _ = f.body.span;
-            let stmts = &f.body.stmts;
-            let active = uses.q.iter().copied().chain(uses.u.iter().map(|i| n + i));
-            let (kk, list) = index_list(active);
-            (
-                quote! {
-                    /// The generalized forces `Q(q, u)` as the problem file writes them.
-                    #[allow(unused_variables, unused_mut, clippy::all)]
-                    pub fn forces<D: #k::Dual>(&self, #q_id: &#coords_ty<#k::Real<D>>, #u_id: &#controls_ty<#k::Real<D>>) -> #coords_ty<#k::Real<D>> {
-                        #unpack
-                        #(#stmts)*
-                        let mut __f = #coords_ty::<#k::Real<D>>::zero();
-                        #assigns
-                        __f
-                    }
-                },
-                quote! {
-                    fn forces_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
-                        struct __F<'a>(&'a #name);
-                        impl #k::jet::VectorFn for __F<'_> {
-                            fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
-                                let q = #coords_ty::from_slice(&x[..#n]);
-                                let u = #controls_ty::from_slice(&x[#n..]);
-                                out.copy_from_slice(&self.0.forces(&q, &u).to_array());
+            #k::jet::vector_jet::<#xa_len, _>(&__FR(self), x, &#xa_list, order, out)
+        }
+    };
+    if let (Some(f), Some(b)) = (&file.forces, &file.input_matrix) {
+        let _ = f;
+        return Err(syn::Error::new(
+            b.keyword.span(),
+            "give either `forces { ... }` or `input_matrix { ... }`, not both",
+        ));
+    }
+    let input_matrix_form = file.input_matrix.is_some();
+    let (forces_fn, forces_jet) = if let Some(b) = &file.input_matrix {
+        if m == 0 {
+            return Err(syn::Error::new(
+                b.keyword.span(),
+                "an `input_matrix` needs controls: declare `controls { ... }`",
+            ));
+        }
+        let uses = scan(&b.body, &names, &[Root::Q], &why_for("input_matrix"))?;
+        let (kb, blist) = index_list(uses.q.iter().copied());
+        let body = matrix_body(k, &b.body, n, m, "input matrix", b.keyword.span())?;
+        (
+            quote! {
+                /// The input matrix `B(q)` as the problem file writes it: `Q = B(q) u`.
+                #[allow(unused_variables, clippy::all)]
+                pub fn input_matrix<D: #k::Dual>(&self, #q_id: &#coords_ty<#k::Real<D>>) -> [[#k::Real<D>; #m]; #n] {
+                    #unpack
+                    #body
+                }
+                /// The generalized forces `Q(q, u) = B(q) u`.
+                pub fn forces<D: #k::Dual>(&self, #q_id: &#coords_ty<#k::Real<D>>, #u_id: &#controls_ty<#k::Real<D>>) -> #coords_ty<#k::Real<D>> {
+                    let b = self.input_matrix(#q_id);
+                    let u = #u_id.to_array();
+                    let f: [#k::Real<D>; #n] = ::std::array::from_fn(|i| {
+                        (0..#m).fold(#k::Real::constant(0.0), |s, j| s + b[i][j] * u[j])
+                    });
+                    #coords_ty::from_slice(&f)
+                }
+            },
+            quote! {
+                fn forces_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
+                    struct __B<'a>(&'a #name);
+                    impl #k::jet::VectorFn for __B<'_> {
+                        fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
+                            let b = self.0.input_matrix(&#coords_ty::from_slice(x));
+                            for i in 0..#n {
+                                for j in 0..#m {
+                                    out[i * #m + j] = b[i][j];
+                                }
                             }
                         }
-                        #k::jet::vector_jet::<#kk, _>(&__F(self), x, &#list, order, out)
+                    }
+                    #k::forces::input_matrix_jet::<#kb, _>(&__B(self), &#blist, #n, x, order, out)
+                }
+                #forces_reference
+            },
+        )
+    } else {
+        match &file.forces {
+            Some(f) => {
+                let mut uses = Uses::default();
+                for s in &f.body.stmts {
+                    uses.merge(scan(s, &names, &[Root::Q, Root::U], &why_for("forces"))?);
+                }
+                let mut seen: Vec<Ident> = Vec::new();
+                let mut assigns = TokenStream::new();
+                for e in &f.body.entries {
+                    let Some(i) = names.coords.iter().position(|c| *c == e.coord.to_string())
+                    else {
+                        if names.controls.iter().any(|c| e.coord == c) {
+                            return Err(syn::Error::new(
+                                e.coord.span(),
+                                format!(
+                                    "`{}` is a control, not a coordinate; forces are given per coordinate \
+                                 ({}), e.g. `{}: u.{}`",
+                                    e.coord,
+                                    names.coords.join(", "),
+                                    names.coords[0],
+                                    e.coord
+                                ),
+                            ));
+                        }
+                        return Err(syn::Error::new(
+                            e.coord.span(),
+                            format!(
+                                "`{}` is not a coordinate; forces are given per coordinate ({})",
+                                e.coord,
+                                names.coords.join(", ")
+                            ),
+                        ));
+                    };
+                    if seen.contains(&e.coord) {
+                        return Err(syn::Error::new(
+                            e.coord.span(),
+                            format!("the force on `{}` is given twice", e.coord),
+                        ));
+                    }
+                    seen.push(e.coord.clone());
+                    uses.merge(scan(
+                        &e.value,
+                        &names,
+                        &[Root::Q, Root::U],
+                        &why_for("forces"),
+                    )?);
+                    let c = &coords[i];
+                    let v = &e.value;
+                    assigns.extend(quote! { __f.#c = #k::Real::<D>::from(#v); });
+                }
+                let _ = f.body.span;
+                let stmts = &f.body.stmts;
+                let active = uses.q.iter().copied().chain(uses.u.iter().map(|i| n + i));
+                let (kk, list) = index_list(active);
+                (
+                    quote! {
+                        /// The generalized forces `Q(q, u)` as the problem file writes them.
+                        #[allow(unused_variables, unused_mut, clippy::all)]
+                        pub fn forces<D: #k::Dual>(&self, #q_id: &#coords_ty<#k::Real<D>>, #u_id: &#controls_ty<#k::Real<D>>) -> #coords_ty<#k::Real<D>> {
+                            #unpack
+                            #(#stmts)*
+                            let mut __f = #coords_ty::<#k::Real<D>>::zero();
+                            #assigns
+                            __f
+                        }
+                    },
+                    quote! {
+                        fn forces_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
+                            struct __F<'a>(&'a #name);
+                            impl #k::jet::VectorFn for __F<'_> {
+                                fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
+                                    let q = #coords_ty::from_slice(&x[..#n]);
+                                    let u = #controls_ty::from_slice(&x[#n..]);
+                                    out.copy_from_slice(&self.0.forces(&q, &u).to_array());
+                                }
+                            }
+                            #k::jet::vector_jet::<#kk, _>(&__F(self), x, &#list, order, out)
+                        }
+                        #forces_reference
+                    },
+                )
+            }
+            None => (
+                quote! {
+                    /// The generalized forces: none are declared.
+                    pub fn forces<D: #k::Dual>(&self, _q: &#coords_ty<#k::Real<D>>, _u: &#controls_ty<#k::Real<D>>) -> #coords_ty<#k::Real<D>> {
+                        #coords_ty::<#k::Real<D>>::zero()
                     }
                 },
-            )
+                quote! {
+                    fn forces_jet(&self, _x: &[f64], _order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
+                        out.zero();
+                    }
+                },
+            ),
         }
-        None => (
-            quote! {
-                /// The generalized forces: none are declared.
-                pub fn forces<D: #k::Dual>(&self, _q: &#coords_ty<#k::Real<D>>, _u: &#controls_ty<#k::Real<D>>) -> #coords_ty<#k::Real<D>> {
-                    #coords_ty::<#k::Real<D>>::zero()
-                }
-            },
-            quote! {
-                fn forces_jet(&self, _x: &[f64], _order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
-                    out.zero();
-                }
-            },
-        ),
     };
 
     // ---- costs ----
@@ -975,7 +1144,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         });
         output_infos.push(quote!(#k::system::OutputInfo { name: #oname, dim: #dim }));
     }
-    let (conf, vel, time) = terminal_tokens(k, file, Some(&out_names))?;
+    let (conf, vel, time) = terminal_tokens(k, file, Some(&out_names), None)?;
 
     // ---- parameters ----
     let param_idents: Vec<&Ident> = file.params.iter().map(|p| &p.name).collect();
@@ -1010,8 +1179,9 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
     ));
     let controls_doc = lit(&format!("The controls of [`{name}`], by name."));
     let general_lagrangian_kernel = quote! {
-        struct __Lagrangian<'a>(&'a #name);
-        impl #k::jet::ScalarFn for __Lagrangian<'_> {
+        #[doc(hidden)]
+        struct #lag_kernel<'a>(&'a #name);
+        impl #k::jet::ScalarFn for #lag_kernel<'_> {
             fn eval<D: #k::Dual>(&self, y: &[#k::Real<D>]) -> #k::Real<D> {
                 let q = #coords_ty::from_slice(&y[..#n]);
                 let qd = #coords_ty::from_slice(&y[#n..]);
@@ -1022,6 +1192,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
 
     Ok(quote! {
         #(#attrs)*
+        #[allow(non_snake_case)]
         #[derive(Clone, Copy, Debug, PartialEq)]
         #vis struct #name {
             #( #[doc = "A parameter of the problem file."] pub #param_idents: f64, )*
@@ -1029,6 +1200,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         }
 
         #[doc = #coords_doc]
+        #[allow(non_snake_case)]
         #[derive(Clone, Copy, Debug, Default, PartialEq)]
         #vis struct #coords_ty<T> {
             #( #[doc = "A generalized coordinate."] pub #coords: T, )*
@@ -1054,6 +1226,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         }
 
         #[doc = #controls_doc]
+        #[allow(non_snake_case)]
         #[derive(Clone, Copy, Debug, Default, PartialEq)]
         #vis struct #controls_ty<T> {
             #( #[doc = "A control."] pub #controls: T, )*
@@ -1089,6 +1262,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                 has_node_cost: #has_cost,
                 has_midpoint_cost: #has_mcost,
                 mass_matrix_form: #mass_form,
+                input_matrix_form: #input_matrix_form,
                 terminal: #conf,
                 terminal_velocity: #vel,
                 time: #time,

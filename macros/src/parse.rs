@@ -52,7 +52,8 @@ pub struct Constraint {
     pub parts: Vec<Expr>,
     pub ops: Vec<Cmp>,
     pub text: String,
-    pub span: Span,
+    /// All its tokens, so that errors can underline the whole constraint.
+    pub tokens: TokenStream,
 }
 
 /// A named output `name: expr`.
@@ -88,6 +89,7 @@ pub struct ProblemFile {
     pub mass_matrix: Option<Section<Block>>,
     pub potential: Option<Section<Block>>,
     pub forces: Option<Section<Forces>>,
+    pub input_matrix: Option<Section<Block>>,
     pub cost: Option<Section<Block>>,
     pub midpoint_cost: Option<Section<Block>>,
     pub constraints: Vec<Constraint>,
@@ -117,7 +119,7 @@ impl Parse for Input {
 }
 
 const SECTIONS: &str = "params, derived, coords, controls, lagrangian, mass_matrix, potential, \
-forces, cost, midpoint_cost, constraints, midpoint_constraints, outputs, terminal, time";
+forces, input_matrix, cost, midpoint_cost, constraints, midpoint_constraints, outputs, terminal, time";
 
 fn set_once<T>(slot: &mut Option<T>, value: T, kw: &Ident) -> syn::Result<()> {
     if slot.is_some() {
@@ -156,6 +158,7 @@ impl Parse for ProblemFile {
             mass_matrix: None,
             potential: None,
             forces: None,
+            input_matrix: None,
             cost: None,
             midpoint_cost: None,
             constraints: Vec::new(),
@@ -183,6 +186,24 @@ impl Parse for ProblemFile {
                 ));
             }
             seen.push(key.clone());
+            let known = SECTIONS.split(", ").any(|s| s == key);
+            if let Some(base) = &file.base
+                && known
+                && key != "terminal"
+                && key != "time"
+            {
+                let base = quote::ToTokens::to_token_stream(base)
+                    .to_string()
+                    .replace(' ', "");
+                return Err(syn::Error::new(
+                    kw.span(),
+                    format!(
+                        "`{}` is a variant of `{base}`: it may only declare `terminal` and `time`, \
+                         not `{key}`",
+                        file.name
+                    ),
+                ));
+            }
             match key.as_str() {
                 "params" => file.params = parse_params(&inner)?,
                 "derived" => file.derived = parse_derived(&inner)?,
@@ -205,6 +226,7 @@ impl Parse for ProblemFile {
                 "lagrangian" => file.lagrangian = Some(block_section(kw, &inner)?),
                 "mass_matrix" => file.mass_matrix = Some(block_section(kw, &inner)?),
                 "potential" => file.potential = Some(block_section(kw, &inner)?),
+                "input_matrix" => file.input_matrix = Some(block_section(kw, &inner)?),
                 "cost" => file.cost = Some(block_section(kw, &inner)?),
                 "midpoint_cost" => file.midpoint_cost = Some(block_section(kw, &inner)?),
                 "forces" => {
@@ -228,15 +250,36 @@ impl Parse for ProblemFile {
                     file.time = Some(mode);
                 }
                 _ => {
+                    let hint = SECTIONS
+                        .split(", ")
+                        .find(|s| edit_distance(s, &key) <= 2)
+                        .map(|s| format!("did you mean `{s}`? "))
+                        .unwrap_or_default();
                     return Err(syn::Error::new(
                         kw.span(),
-                        format!("unknown section `{key}`; sections are: {SECTIONS}"),
+                        format!("unknown section `{key}`; {hint}sections are: {SECTIONS}"),
                     ));
                 }
             }
         }
         Ok(file)
     }
+}
+
+/// Levenshtein distance, for suggestions.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }
 
 fn block_section(keyword: Ident, inner: ParseStream) -> syn::Result<Section<Block>> {
@@ -343,10 +386,6 @@ fn parse_constraints(input: ParseStream) -> syn::Result<Vec<Constraint>> {
 }
 
 fn parse_constraint(item: Vec<TokenTree>) -> syn::Result<Constraint> {
-    let span = item
-        .first()
-        .map(|t| t.span())
-        .unwrap_or_else(Span::call_site);
     let stream: TokenStream = item.iter().cloned().collect();
     let text = tidy(&stream.to_string());
     let mut parts: Vec<Vec<TokenTree>> = vec![Vec::new()];
@@ -386,8 +425,8 @@ fn parse_constraint(item: Vec<TokenTree>) -> syn::Result<Constraint> {
         i += 1;
     }
     if ops.is_empty() {
-        return Err(syn::Error::new(
-            span,
+        return Err(syn::Error::new_spanned(
+            &stream,
             format!(
                 "`{text}` is not a constraint: write a comparison such as \
                  `lo <= expr <= hi`, `expr >= lo` or `expr == value`"
@@ -395,21 +434,24 @@ fn parse_constraint(item: Vec<TokenTree>) -> syn::Result<Constraint> {
         ));
     }
     if ops.len() > 2 {
-        return Err(syn::Error::new(
-            span,
+        return Err(syn::Error::new_spanned(
+            &stream,
             "a constraint has at most two comparisons: `lo <= expr <= hi`",
         ));
     }
     if ops.len() == 2 && (ops[0] != ops[1] || ops[0] == Cmp::Eq) {
-        return Err(syn::Error::new(
-            span,
+        return Err(syn::Error::new_spanned(
+            &stream,
             "a two-sided constraint reads `lo <= expr <= hi` or `hi >= expr >= lo`",
         ));
     }
     let mut exprs = Vec::new();
     for p in parts {
         if p.is_empty() {
-            return Err(syn::Error::new(span, "a side of this comparison is empty"));
+            return Err(syn::Error::new_spanned(
+                &stream,
+                "a side of this comparison is empty",
+            ));
         }
         let s: TokenStream = p.into_iter().collect();
         exprs.push(syn::parse2::<Expr>(s)?);
@@ -418,7 +460,7 @@ fn parse_constraint(item: Vec<TokenTree>) -> syn::Result<Constraint> {
         parts: exprs,
         ops,
         text,
-        span,
+        tokens: stream,
     })
 }
 
@@ -428,12 +470,31 @@ fn is_turbofish(item: &[TokenTree], i: usize) -> bool {
 
 /// Makes `to_string()` output of tokens read like source (`u . tau` → `u.tau`).
 pub fn tidy(s: &str) -> String {
-    s.replace(" . ", ".")
-        .replace(" (", "(")
+    let s = s
+        .replace(" . ", ".")
         .replace("( ", "(")
         .replace(" )", ")")
-        .replace("- ", "-")
-        .replace(" ,", ",")
+        .replace(" ,", ",");
+    let ends_operand =
+        |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || matches!(c, '_' | ')' | ']'));
+    let chars: Vec<char> = s.chars().collect();
+    let mut out = String::with_capacity(s.len());
+    for (i, &c) in chars.iter().enumerate() {
+        if c == ' ' {
+            // `f (x)` and `v [0]` are a call and an index; `a * (b)` keeps its space.
+            if matches!(chars.get(i + 1), Some('(' | '[')) && ends_operand(out.chars().last()) {
+                continue;
+            }
+            // `- x` is a negation unless it follows an operand (`a - x`).
+            if let Some(before) = out.strip_suffix('-')
+                && !ends_operand(before.trim_end().chars().last())
+            {
+                continue;
+            }
+        }
+        out.push(c);
+    }
+    out
 }
 
 fn parse_outputs(input: ParseStream) -> syn::Result<Vec<Output>> {

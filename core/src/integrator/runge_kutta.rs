@@ -18,6 +18,16 @@ pub fn rk4(
     u: &dyn Fn(f64) -> Vec<f64>,
 ) -> Result<Vec<(Vec<f64>, Vec<f64>)>, MechanicsError> {
     let n = q0.len();
+    if !(h.is_finite() && h > 0.0) {
+        return Err(MechanicsError::Input(format!(
+            "the step must be positive, got {h}"
+        )));
+    }
+    if q0.iter().chain(v0).any(|x| !x.is_finite()) {
+        return Err(MechanicsError::Input(
+            "the initial state is not finite".into(),
+        ));
+    }
     let f = |t: f64, q: &[f64], v: &[f64]| -> Result<(Vec<f64>, Vec<f64>), MechanicsError> {
         Ok((v.to_vec(), acceleration(sys, q, v, &u(t))?))
     };

@@ -1,0 +1,617 @@
+//! The KKT system of an equality-constrained QP step, with inertia control.
+//!
+//! ```text
+//! K = [ H + δ_w I    J_Wᵀ  ] [ d ]   [ −g   ]
+//!     [ J_W        −δ_c I  ] [ λ ] = [ −r_W ]
+//! ```
+//!
+//! The pattern of `K` (upper triangle, CSC) is built once from the NLP's
+//! block structure, with a slot map from every Hessian and Jacobian value to
+//! its position, so each iteration only refills values. The symbolic
+//! analysis (AMD ordering, elimination tree) of faer's simplicial `LDLᵀ` is
+//! done once per pattern; each iteration does one numeric factorization per
+//! trial regularization.
+//!
+//! The working set enters through the values only, so the pattern never
+//! changes: a variable held at a bound (or fixed) gets an identity row and
+//! column (`d_j` prescribed), an inequality row outside the working set an
+//! identity-like `−1` diagonal (its multiplier is zero).
+//!
+//! Inertia control (as IPOPT, Wächter & Biegler 2006, Alg. IC): the step is
+//! a descent step on the constraints' null space exactly when `K` has `n`
+//! positive and `m` negative eigenvalues. `LDLᵀ` without pivoting reveals the
+//! inertia in the signs of `D` (Sylvester's law); when they are wrong, `δ_w`
+//! grows geometrically and `K` is refactored; a (near-)zero pivot means
+//! rank-deficient constraints and switches on `δ_c`. What does not live here:
+//! the choice of working set and the QP fallback (see [`super::step`]).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use crate::nlp::Structure;
+
+const NONE: usize = usize::MAX;
+
+/// The fixed upper-triangular CSC pattern of `K` and the slot maps into it.
+#[derive(Debug)]
+pub struct KktPattern {
+    /// Number of variables `n`.
+    pub n: usize,
+    /// Number of constraints `m`.
+    pub m: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// For every Hessian value (block-major, full blocks): its slot, or NONE for the lower half.
+    hess_slot: Vec<usize>,
+    /// For every Jacobian value: its slot.
+    jac_slot: Vec<usize>,
+    /// The diagonal slot of every row of `K`.
+    diag_slot: Vec<usize>,
+    /// Off-diagonal slots in row/column `i` of `K`, for pinning variables and dropping rows.
+    touching: Vec<Vec<usize>>,
+}
+
+impl KktPattern {
+    /// Builds the pattern of `K` for an NLP with `n` variables, `m` constraints and `structure`.
+    pub fn new(n: usize, m: usize, structure: &Structure) -> Self {
+        let dim = n + m;
+        let mut entries: Vec<(usize, usize)> = Vec::new(); // (col, row), row ≤ col
+        for i in 0..dim {
+            entries.push((i, i));
+        }
+        for block in &structure.hessian {
+            for (a, &ga) in block.iter().enumerate() {
+                for &gb in &block[a..] {
+                    entries.push((ga.max(gb), ga.min(gb)));
+                }
+            }
+        }
+        for b in &structure.jacobian {
+            for r in 0..b.rows {
+                for &c in &b.cols {
+                    entries.push((n + b.row0 + r, c));
+                }
+            }
+        }
+        entries.sort_unstable();
+        entries.dedup();
+        let mut col_ptr = vec![0usize; dim + 1];
+        for &(c, _) in &entries {
+            col_ptr[c + 1] += 1;
+        }
+        for c in 0..dim {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let row_idx: Vec<usize> = entries.iter().map(|&(_, r)| r).collect();
+        let slot = |r: usize, c: usize| -> usize {
+            let (r, c) = (r.min(c), r.max(c));
+            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+            col_ptr[c] + rows.binary_search(&r).expect("entry in pattern")
+        };
+        let mut hess_slot = Vec::with_capacity(structure.hessian_len());
+        for block in &structure.hessian {
+            for (a, &ga) in block.iter().enumerate() {
+                for (b, &gb) in block.iter().enumerate() {
+                    hess_slot.push(if b >= a { slot(ga, gb) } else { NONE });
+                }
+            }
+        }
+        let mut jac_slot = Vec::with_capacity(structure.jacobian_len());
+        for b in &structure.jacobian {
+            for r in 0..b.rows {
+                for &c in &b.cols {
+                    jac_slot.push(slot(c, n + b.row0 + r));
+                }
+            }
+        }
+        let diag_slot: Vec<usize> = (0..dim).map(|i| slot(i, i)).collect();
+        let mut touching = vec![Vec::new(); dim];
+        for c in 0..dim {
+            for s in col_ptr[c]..col_ptr[c + 1] {
+                let r = row_idx[s];
+                if r != c {
+                    touching[r].push(s);
+                    touching[c].push(s);
+                }
+            }
+        }
+        KktPattern {
+            n,
+            m,
+            col_ptr,
+            row_idx,
+            hess_slot,
+            jac_slot,
+            diag_slot,
+            touching,
+        }
+    }
+
+    /// Dimension `n + m` of `K`.
+    pub fn dim(&self) -> usize {
+        self.n + self.m
+    }
+
+    /// Number of stored entries of the upper triangle.
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+}
+
+/// How one row of `K` takes part in the step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowRole {
+    /// A free variable, or a constraint in the working set.
+    Active,
+    /// A variable held at a bound (prescribed step), or a constraint outside the working set.
+    Pinned,
+}
+
+/// The counted inertia of a factorization.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Inertia {
+    /// Positive pivots.
+    pub positive: usize,
+    /// Negative pivots.
+    pub negative: usize,
+    /// Pivots too small to trust.
+    pub tiny: usize,
+}
+
+/// Regularization parameters of the inertia-control loop (IPOPT's defaults).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InertiaSettings {
+    /// First trial `δ_w` when none was needed before. Default `1e-4`.
+    pub first_delta_w: f64,
+    /// Smallest `δ_w`. Default `1e-20`.
+    pub min_delta_w: f64,
+    /// Largest `δ_w` before giving up. Default `1e40`.
+    pub max_delta_w: f64,
+    /// Growth factor of `δ_w` when the last iteration needed none. Default 100.
+    pub first_growth: f64,
+    /// Growth factor of `δ_w` otherwise. Default 8.
+    pub growth: f64,
+    /// Reduction of the last `δ_w` for the first trial. Default 1/3.
+    pub decrease: f64,
+    /// `δ_c` used when the constraints look rank deficient. Default `1e-8`.
+    pub delta_c: f64,
+    /// A pivot below `tiny_pivot · max|K|` counts as zero. Default `1e-14`.
+    pub tiny_pivot: f64,
+}
+
+impl Default for InertiaSettings {
+    fn default() -> Self {
+        InertiaSettings {
+            first_delta_w: 1e-4,
+            min_delta_w: 1e-20,
+            max_delta_w: 1e40,
+            first_growth: 100.0,
+            growth: 8.0,
+            decrease: 1.0 / 3.0,
+            delta_c: 1e-8,
+            tiny_pivot: 1e-14,
+        }
+    }
+}
+
+/// The outcome of [`Kkt::factor_with_inertia_control`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Regularization {
+    /// The `δ_w` used.
+    pub delta_w: f64,
+    /// The `δ_c` used.
+    pub delta_c: f64,
+    /// Number of numeric factorizations it took.
+    pub factorizations: usize,
+}
+
+/// Failure of the inertia-control loop.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KktError {
+    /// No `δ_w ≤ max_delta_w` gave the right inertia.
+    #[error(
+        "the KKT matrix has the wrong inertia even with δ_w = {delta_w:e} ({positive} positive, {negative} negative pivots for n = {n}, m = {m})"
+    )]
+    Inertia {
+        /// The last `δ_w` tried.
+        delta_w: f64,
+        /// Positive pivots seen.
+        positive: usize,
+        /// Negative pivots seen.
+        negative: usize,
+        /// Variables.
+        n: usize,
+        /// Constraints.
+        m: usize,
+    },
+    /// The symbolic analysis failed.
+    #[error("symbolic analysis of the KKT matrix failed: {0}")]
+    Symbolic(String),
+}
+
+/// A KKT matrix with its values, its symbolic analysis and its last factorization.
+pub struct Kkt {
+    pattern: KktPattern,
+    symbolic: SymbolicCholesky<usize>,
+    /// Values of `K` without regularization (upper CSC).
+    base: Vec<f64>,
+    /// Values of `K` as factored.
+    values: Vec<f64>,
+    l_values: Vec<f64>,
+    d_slots: Vec<usize>,
+    factor_mem: MemBuffer,
+    solve_mem: MemBuffer,
+    roles: Vec<RowRole>,
+    factored: bool,
+    last_delta_w: f64,
+    delta_c: f64,
+}
+
+impl std::fmt::Debug for Kkt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Kkt")
+            .field("dim", &self.pattern.dim())
+            .field("nnz", &self.pattern.nnz())
+            .finish()
+    }
+}
+
+impl Kkt {
+    /// Builds the pattern and its symbolic analysis (done once per problem structure).
+    pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Self, KktError> {
+        let pattern = KktPattern::new(n, m, structure);
+        let dim = pattern.dim();
+        let sym = SymbolicSparseColMatRef::new_checked(
+            dim,
+            dim,
+            &pattern.col_ptr,
+            None,
+            &pattern.row_idx,
+        );
+        let threshold = if std::env::var("DMOC_SUPERNODAL").is_ok() {
+            SupernodalThreshold::FORCE_SUPERNODAL
+        } else {
+            SupernodalThreshold::FORCE_SIMPLICIAL
+        };
+        let symbolic = factorize_symbolic_cholesky(
+            sym,
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: threshold,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
+        let d_slots = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr()[..dim].to_vec(),
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                let mut slots = Vec::with_capacity(dim);
+                for s in 0..sn.n_supernodes() {
+                    let (b, e) = (sn.supernode_begin()[s], sn.supernode_end()[s]);
+                    let ncols = e - b;
+                    let rows =
+                        ncols + (sn.col_ptr_for_row_idx()[s + 1] - sn.col_ptr_for_row_idx()[s]);
+                    let base = sn.col_ptr_for_val()[s];
+                    for j in 0..ncols {
+                        slots.push(base + j * rows + j);
+                    }
+                }
+                slots
+            }
+        };
+        let factor_mem = MemBuffer::new(
+            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+        );
+        let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let nnz = pattern.nnz();
+        let len_val = symbolic.len_val();
+        Ok(Kkt {
+            pattern,
+            symbolic,
+            base: vec![0.0; nnz],
+            values: vec![0.0; nnz],
+            l_values: vec![0.0; len_val],
+            d_slots,
+            factor_mem,
+            solve_mem,
+            roles: vec![RowRole::Active; dim],
+            factored: false,
+            last_delta_w: 0.0,
+            delta_c: 0.0,
+        })
+    }
+
+    /// The pattern.
+    pub fn pattern(&self) -> &KktPattern {
+        &self.pattern
+    }
+
+    /// Refills `K` from Hessian and Jacobian values (NLP structure order) and the row roles.
+    pub fn assemble(&mut self, hess: &[f64], jac: &[f64], roles: &[RowRole]) {
+        let p = &self.pattern;
+        self.base.fill(0.0);
+        for (v, &s) in hess.iter().zip(&p.hess_slot) {
+            if s != NONE {
+                self.base[s] += v;
+            }
+        }
+        for (v, &s) in jac.iter().zip(&p.jac_slot) {
+            self.base[s] += v;
+        }
+        for (i, &role) in roles.iter().enumerate() {
+            if role == RowRole::Pinned {
+                for &s in &p.touching[i] {
+                    self.base[s] = 0.0;
+                }
+                self.base[p.diag_slot[i]] = if i < p.n { 1.0 } else { -1.0 };
+            }
+        }
+        self.roles.copy_from_slice(roles);
+        self.factored = false;
+    }
+
+    fn factor(&mut self, delta_w: f64, delta_c: f64, tiny_pivot: f64) -> Inertia {
+        self.delta_c = delta_c;
+        let p = &self.pattern;
+        self.values.copy_from_slice(&self.base);
+        for i in 0..p.dim() {
+            if self.roles[i] == RowRole::Active {
+                let s = p.diag_slot[i];
+                if i < p.n {
+                    self.values[s] += delta_w;
+                } else {
+                    self.values[s] -= delta_c;
+                }
+            }
+        }
+        let dim = p.dim();
+        let a = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(dim, dim, &p.col_ptr, None, &p.row_idx),
+            &self.values,
+        );
+        let scale = self
+            .values
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(1.0);
+        let result = self.symbolic.factorize_numeric_ldlt(
+            &mut self.l_values,
+            a,
+            Side::Upper,
+            LdltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut self.factor_mem),
+            Default::default(),
+        );
+        if result.is_err() {
+            return Inertia {
+                positive: 0,
+                negative: 0,
+                tiny: dim,
+            };
+        }
+        let tiny = tiny_pivot * scale;
+        let mut inertia = Inertia {
+            positive: 0,
+            negative: 0,
+            tiny: 0,
+        };
+        for &s in &self.d_slots {
+            let d = self.l_values[s];
+            if !d.is_finite() || d.abs() <= tiny {
+                inertia.tiny += 1;
+            } else if d > 0.0 {
+                inertia.positive += 1;
+            } else {
+                inertia.negative += 1;
+            }
+        }
+        inertia
+    }
+
+    /// Factors `K` with the smallest `δ_w` (IPOPT's rule) that gives inertia `(n, m, 0)`.
+    pub fn factor_with_inertia_control(
+        &mut self,
+        settings: &InertiaSettings,
+    ) -> Result<Regularization, KktError> {
+        let (n, m) = (self.pattern.n, self.pattern.m);
+        let mut factorizations = 1;
+        let mut delta_c = 0.0;
+        let tp = settings.tiny_pivot;
+        let mut inertia = self.factor(0.0, 0.0, tp);
+        if inertia.tiny > 0 {
+            delta_c = settings.delta_c;
+            inertia = self.factor(0.0, delta_c, tp);
+            factorizations += 1;
+        }
+        let good = |i: &Inertia| i.positive == n && i.negative == m && i.tiny == 0;
+        if good(&inertia) {
+            self.factored = true;
+            self.last_delta_w = 0.0;
+            return Ok(Regularization {
+                delta_w: 0.0,
+                delta_c,
+                factorizations,
+            });
+        }
+        let mut delta_w = if self.last_delta_w == 0.0 {
+            settings.first_delta_w
+        } else {
+            (settings.decrease * self.last_delta_w).max(settings.min_delta_w)
+        };
+        loop {
+            inertia = self.factor(delta_w, delta_c, tp);
+            factorizations += 1;
+            if good(&inertia) {
+                self.factored = true;
+                self.last_delta_w = delta_w;
+                return Ok(Regularization {
+                    delta_w,
+                    delta_c,
+                    factorizations,
+                });
+            }
+            if inertia.tiny > 0 && delta_c == 0.0 {
+                delta_c = settings.delta_c;
+            }
+            delta_w *= if self.last_delta_w == 0.0 {
+                settings.first_growth
+            } else {
+                settings.growth
+            };
+            if delta_w > settings.max_delta_w {
+                return Err(KktError::Inertia {
+                    delta_w,
+                    positive: inertia.positive,
+                    negative: inertia.negative,
+                    n,
+                    m,
+                });
+            }
+        }
+    }
+
+    /// `y = K x` with the values as factored (regularization included).
+    pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
+        let p = &self.pattern;
+        y.fill(0.0);
+        for c in 0..p.dim() {
+            for s in p.col_ptr[c]..p.col_ptr[c + 1] {
+                let r = p.row_idx[s];
+                let v = self.values[s];
+                y[r] += v * x[c];
+                if r != c {
+                    y[c] += v * x[r];
+                }
+            }
+        }
+    }
+
+    /// Solves `K x = b` in place with the last factorization and up to
+    /// `refine` steps of iterative refinement.
+    ///
+    /// Refinement is against `K` *without* `δ_c`: a `δ_c` switched on for
+    /// (nearly) dependent constraints then stabilizes the factorization
+    /// without biasing the step away from `J d = −c`, as long as the
+    /// unregularized system is solvable; refinement stops when the residual
+    /// no longer decreases.
+    pub fn solve(&mut self, b: &mut [f64], refine: usize) {
+        debug_assert!(self.factored, "solve before a successful factorization");
+        let rhs = b.to_vec();
+        self.solve_raw(b);
+        let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let mut r = vec![0.0; b.len()];
+        let mut best = f64::INFINITY;
+        let steps = if self.delta_c > 0.0 {
+            refine.max(3)
+        } else {
+            refine
+        };
+        for _ in 0..steps {
+            self.multiply_unregularized_c(b, &mut r);
+            for (ri, bi) in r.iter_mut().zip(&rhs) {
+                *ri = bi - *ri;
+            }
+            let res = norm(&r);
+            if !(res < best) || res == 0.0 {
+                break;
+            }
+            best = res;
+            self.solve_raw(&mut r);
+            for (x, dx) in b.iter_mut().zip(&r) {
+                *x += dx;
+            }
+        }
+    }
+
+    /// `y = K x` with `δ_w` but without `δ_c`.
+    fn multiply_unregularized_c(&self, x: &[f64], y: &mut [f64]) {
+        self.multiply(x, y);
+        if self.delta_c > 0.0 {
+            let p = &self.pattern;
+            for i in p.n..p.dim() {
+                if self.roles[i] == RowRole::Active {
+                    y[i] += self.delta_c * x[i];
+                }
+            }
+        }
+    }
+
+    fn solve_raw(&mut self, b: &mut [f64]) {
+        let dim = b.len();
+        let ldlt = LdltRef::<usize, f64>::new(&self.symbolic, &self.l_values);
+        let rhs = MatMut::from_column_major_slice_mut(b, dim, 1);
+        ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_mem));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nlp::JacobianBlock;
+
+    /// min ½(x0² − x1²) + … s.t. x0 + x1 = 1: H indefinite, reduced Hessian positive.
+    #[test]
+    fn inertia_control_accepts_an_indefinite_hessian_that_is_positive_on_the_null_space() {
+        let structure = Structure {
+            jacobian: vec![JacobianBlock {
+                row0: 0,
+                rows: 1,
+                cols: vec![0, 1],
+            }],
+            hessian: vec![vec![0, 1]],
+        };
+        let mut kkt = Kkt::new(2, 1, &structure).unwrap();
+        // H = [[2, 0], [0, -1]]: on the null space of [1, 1] (direction (1, -1)) curvature 1 > 0.
+        kkt.assemble(&[2.0, 0.0, 0.0, -1.0], &[1.0, 1.0], &[RowRole::Active; 3]);
+        let reg = kkt
+            .factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        assert_eq!(reg.delta_w, 0.0);
+        let mut b = vec![0.0, 0.0, 1.0];
+        kkt.solve(&mut b, 1);
+        // d0 + d1 = 1, 2 d0 + λ = 0, −d1 + λ = 0 → d0 = −1, d1 = 2, λ = 2.
+        assert!(
+            (b[0] + 1.0).abs() < 1e-14 && (b[1] - 2.0).abs() < 1e-14 && (b[2] - 2.0).abs() < 1e-14
+        );
+        // H = [[1, 0], [0, -3]]: curvature on the null space 1 − 3 < 0 → needs δ_w > 1.
+        kkt.assemble(&[1.0, 0.0, 0.0, -3.0], &[1.0, 1.0], &[RowRole::Active; 3]);
+        let reg = kkt
+            .factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        assert!(reg.delta_w > 1.0, "δ_w = {}", reg.delta_w);
+    }
+
+    #[test]
+    fn pinned_rows_prescribe_the_step() {
+        let structure = Structure {
+            jacobian: vec![JacobianBlock {
+                row0: 0,
+                rows: 1,
+                cols: vec![0, 1],
+            }],
+            hessian: vec![vec![0, 1]],
+        };
+        let mut kkt = Kkt::new(2, 1, &structure).unwrap();
+        kkt.assemble(
+            &[2.0, 1.0, 1.0, 2.0],
+            &[1.0, 1.0],
+            &[RowRole::Pinned, RowRole::Active, RowRole::Pinned],
+        );
+        kkt.factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        let mut b = vec![0.0, -4.0, 0.0];
+        kkt.solve(&mut b, 1);
+        assert_eq!(b[0], 0.0);
+        assert!((b[1] + 2.0).abs() < 1e-14);
+        assert_eq!(b[2], 0.0);
+    }
+}

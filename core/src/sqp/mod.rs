@@ -1,0 +1,36 @@
+//! A sparse sequential quadratic programming solver with exact Hessians.
+//!
+//! Generic: any smooth [`Nlp`](crate::nlp::Nlp) can be posed to it; DMOC
+//! transcriptions are one client. Each iteration:
+//!
+//! 1. **Step** ([`step`]): the QP model of the problem at the iterate, with
+//!    the exact Lagrangian Hessian. When the working set (equalities plus the
+//!    inequalities and bounds believed active) is consistent, the step is one
+//!    sparse `LDLᵀ` solve of the KKT system ([`kkt`]), with inertia control
+//!    regularizing a Hessian that is not positive definite on the constraints'
+//!    null space. Otherwise clarabel solves the QP with an element-wise
+//!    convexified Hessian ([`qp`]); inconsistent linearizations get the
+//!    ℓ1-elastic QP.
+//! 2. **Globalization** ([`line_search`]): backtracking on the ℓ1 exact-penalty
+//!    merit function, with a second-order correction of the full step against
+//!    the Maratos effect.
+//! 3. **Termination** ([`measures`]): IPOPT's scaled KKT error, default `1e-8`;
+//!    a stationary point of the constraint violation that is not feasible ends
+//!    as [`Status::LocallyInfeasible`].
+//!
+//! Deterministic: the same input gives the same bits.
+
+pub mod kkt;
+pub mod line_search;
+pub mod log;
+pub mod measures;
+pub mod model;
+pub mod qp;
+pub mod settings;
+pub mod solver;
+pub mod status;
+pub mod step;
+
+pub use settings::Settings;
+pub use solver::{Solver, Start, solve};
+pub use status::{IterationRecord, SolveResult, SqpError, Status, StepKind};

@@ -1,0 +1,329 @@
+//! The NLP as the solver sees it: validated bounds, scaling, evaluations at
+//! a point, and the sparse products with the Jacobian and Hessian blocks.
+//!
+//! Scaling (IPOPT's gradient-based rule): at the starting point the
+//! objective is multiplied by `s_f = min(1, g_max / ‖∇f‖∞)` and constraint
+//! `i` by `s_i = min(1, g_max / ‖∇c_i‖∞)`. Everything inside the solver is
+//! scaled; multipliers are unscaled on the way out (`λ = λ_s s / s_f`).
+
+use crate::nlp::{Bounds, EvalError, Nlp, Request, Structure};
+
+use super::status::SqpError;
+
+/// How a constraint row is bounded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowKind {
+    /// `c_lo = c_hi`.
+    Equality,
+    /// At least one finite side.
+    Inequality,
+    /// No finite side: never active.
+    Free,
+}
+
+/// The problem data after validation and scaling.
+pub struct Model<'a> {
+    nlp: &'a mut dyn Nlp,
+    /// Number of variables.
+    pub n: usize,
+    /// Number of constraints.
+    pub m: usize,
+    /// Variable bounds (unscaled; variables are not scaled).
+    pub x_lo: Vec<f64>,
+    /// Variable bounds.
+    pub x_hi: Vec<f64>,
+    /// Scaled constraint bounds.
+    pub c_lo: Vec<f64>,
+    /// Scaled constraint bounds.
+    pub c_hi: Vec<f64>,
+    /// Row kinds.
+    pub kind: Vec<RowKind>,
+    /// The derivative structure.
+    pub structure: Structure,
+    /// Objective scale `s_f`.
+    pub obj_scale: f64,
+    /// Constraint scales `s_i`.
+    pub con_scale: Vec<f64>,
+    /// Number of NLP evaluations.
+    pub evaluations: usize,
+}
+
+/// Everything known at one iterate (scaled).
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The iterate.
+    pub x: Vec<f64>,
+    /// `f_s(x)`.
+    pub f: f64,
+    /// `c_s(x)`.
+    pub c: Vec<f64>,
+    /// `∇f_s(x)`.
+    pub g: Vec<f64>,
+    /// Jacobian values of `c_s`.
+    pub jac: Vec<f64>,
+    /// Hessian values of `f_s + λ_sᵀ c_s`.
+    pub hess: Vec<f64>,
+}
+
+impl<'a> Model<'a> {
+    /// Validates the NLP's data.
+    pub fn new(nlp: &'a mut dyn Nlp) -> Result<Self, SqpError> {
+        let n = nlp.num_variables();
+        let m = nlp.num_constraints();
+        let Bounds {
+            x_lo,
+            x_hi,
+            c_lo,
+            c_hi,
+        } = nlp.bounds();
+        let bad = |s: String| Err(SqpError::InvalidProblem(s));
+        if x_lo.len() != n || x_hi.len() != n || c_lo.len() != m || c_hi.len() != m {
+            return bad(format!(
+                "bounds have lengths {}, {}, {}, {} for {n} variables and {m} constraints",
+                x_lo.len(),
+                x_hi.len(),
+                c_lo.len(),
+                c_hi.len()
+            ));
+        }
+        for j in 0..n {
+            if x_lo[j].is_nan()
+                || x_hi[j].is_nan()
+                || x_lo[j] > x_hi[j]
+                || x_lo[j] == f64::INFINITY
+                || x_hi[j] == f64::NEG_INFINITY
+            {
+                return bad(format!(
+                    "variable {j} has bounds [{}, {}]",
+                    x_lo[j], x_hi[j]
+                ));
+            }
+        }
+        let mut kind = Vec::with_capacity(m);
+        for i in 0..m {
+            if c_lo[i].is_nan() || c_hi[i].is_nan() || c_lo[i] > c_hi[i] {
+                return bad(format!(
+                    "constraint {i} has bounds [{}, {}]",
+                    c_lo[i], c_hi[i]
+                ));
+            }
+            kind.push(if c_lo[i] == c_hi[i] {
+                if !c_lo[i].is_finite() {
+                    return bad(format!(
+                        "constraint {i} is an equality with an infinite value"
+                    ));
+                }
+                RowKind::Equality
+            } else if c_lo[i].is_finite() || c_hi[i].is_finite() {
+                RowKind::Inequality
+            } else {
+                RowKind::Free
+            });
+        }
+        let structure = nlp.structure();
+        for (k, b) in structure.jacobian.iter().enumerate() {
+            if b.row0 + b.rows > m || b.cols.iter().any(|&c| c >= n) {
+                return bad(format!(
+                    "Jacobian block {k} lies outside the {m} × {n} matrix"
+                ));
+            }
+        }
+        for (k, b) in structure.hessian.iter().enumerate() {
+            if b.iter().any(|&c| c >= n) {
+                return bad(format!("Hessian block {k} names a variable ≥ {n}"));
+            }
+        }
+        Ok(Model {
+            nlp,
+            n,
+            m,
+            x_lo,
+            x_hi,
+            c_lo,
+            c_hi,
+            kind,
+            structure,
+            obj_scale: 1.0,
+            con_scale: vec![1.0; m],
+            evaluations: 0,
+        })
+    }
+
+    /// Chooses the scaling from the gradients at `x` (call once, before scaled evaluations).
+    pub fn choose_scaling(&mut self, x: &[f64], max_gradient: f64) -> Result<(), EvalError> {
+        let mut g = vec![0.0; self.n];
+        let mut jac = vec![0.0; self.structure.jacobian_len()];
+        self.nlp.eval(
+            x,
+            Request {
+                gradient: Some(&mut g),
+                jacobian: Some(&mut jac),
+                ..Default::default()
+            },
+        )?;
+        self.evaluations += 1;
+        let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        self.obj_scale = if gmax > max_gradient {
+            max_gradient / gmax
+        } else {
+            1.0
+        };
+        let mut row_max = vec![0.0f64; self.m];
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            for r in 0..b.rows {
+                for _ in 0..b.cols.len() {
+                    row_max[b.row0 + r] = row_max[b.row0 + r].max(jac[k].abs());
+                    k += 1;
+                }
+            }
+        }
+        for i in 0..self.m {
+            self.con_scale[i] = if row_max[i] > max_gradient {
+                max_gradient / row_max[i]
+            } else {
+                1.0
+            };
+            self.c_lo[i] *= self.con_scale[i];
+            self.c_hi[i] *= self.con_scale[i];
+        }
+        Ok(())
+    }
+
+    /// Scaled `f` and `c` at `x`.
+    pub fn eval_fc(&mut self, x: &[f64], c: &mut [f64]) -> Result<f64, EvalError> {
+        let mut f = 0.0;
+        self.nlp.eval(
+            x,
+            Request {
+                objective: Some(&mut f),
+                constraints: Some(c),
+                ..Default::default()
+            },
+        )?;
+        self.evaluations += 1;
+        for (ci, s) in c.iter_mut().zip(&self.con_scale) {
+            *ci *= s;
+        }
+        Ok(f * self.obj_scale)
+    }
+
+    /// Scaled `∇f`, Jacobian and the Hessian of `f_s + λ_sᵀ c_s` at `p.x`.
+    pub fn eval_derivatives(&mut self, p: &mut Point, lambda: &[f64]) -> Result<(), EvalError> {
+        let lam: Vec<f64> = lambda
+            .iter()
+            .zip(&self.con_scale)
+            .map(|(l, s)| l * s)
+            .collect();
+        self.nlp.eval(
+            &p.x,
+            Request {
+                gradient: Some(&mut p.g),
+                jacobian: Some(&mut p.jac),
+                hessian: Some((self.obj_scale, &lam, &mut p.hess)),
+                ..Default::default()
+            },
+        )?;
+        self.evaluations += 1;
+        for v in p.g.iter_mut() {
+            *v *= self.obj_scale;
+        }
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            for r in 0..b.rows {
+                let s = self.con_scale[b.row0 + r];
+                for _ in 0..b.cols.len() {
+                    p.jac[k] *= s;
+                    k += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A point at `x` with storage for its derivatives.
+    pub fn new_point(&self, x: Vec<f64>) -> Point {
+        Point {
+            x,
+            f: 0.0,
+            c: vec![0.0; self.m],
+            g: vec![0.0; self.n],
+            jac: vec![0.0; self.structure.jacobian_len()],
+            hess: vec![0.0; self.structure.hessian_len()],
+        }
+    }
+
+    /// `J d`.
+    pub fn jac_mul(&self, jac: &[f64], d: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            for r in 0..b.rows {
+                let mut s = 0.0;
+                for &c in &b.cols {
+                    s += jac[k] * d[c];
+                    k += 1;
+                }
+                out[b.row0 + r] += s;
+            }
+        }
+    }
+
+    /// `Jᵀ λ`.
+    pub fn jac_t_mul(&self, jac: &[f64], lambda: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            for r in 0..b.rows {
+                let l = lambda[b.row0 + r];
+                for &c in &b.cols {
+                    out[c] += jac[k] * l;
+                    k += 1;
+                }
+            }
+        }
+    }
+
+    /// `H d` for Hessian values in block order.
+    pub fn hess_mul(&self, hess: &[f64], d: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        let mut k = 0;
+        for b in &self.structure.hessian {
+            for &ga in b {
+                let mut s = 0.0;
+                for &gb in b {
+                    s += hess[k] * d[gb];
+                    k += 1;
+                }
+                out[ga] += s;
+            }
+        }
+    }
+
+    /// Violation of constraint `i` at scaled value `c` (0 if within its bounds).
+    #[inline]
+    pub fn row_violation(&self, i: usize, c: f64) -> f64 {
+        (self.c_lo[i] - c).max(c - self.c_hi[i]).max(0.0)
+    }
+
+    /// `(Σ_i viol_i, max_i viol_i)` of scaled constraint values.
+    pub fn violation(&self, c: &[f64]) -> (f64, f64) {
+        let mut l1 = 0.0;
+        let mut inf = 0.0f64;
+        for (i, &ci) in c.iter().enumerate() {
+            let v = self.row_violation(i, ci);
+            l1 += v;
+            inf = inf.max(v);
+        }
+        (l1, inf)
+    }
+
+    /// The unscaled `‖c − proj(c)‖∞`.
+    pub fn unscaled_violation(&self, c: &[f64]) -> f64 {
+        let mut inf = 0.0f64;
+        for (i, &ci) in c.iter().enumerate() {
+            inf = inf.max(self.row_violation(i, ci) / self.con_scale[i]);
+        }
+        inf
+    }
+}

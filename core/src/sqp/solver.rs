@@ -1,0 +1,422 @@
+//! The SQP iteration: step, penalty, line search, termination.
+//!
+//! See the module header of [`crate::sqp`] for the method; this file holds
+//! the loop and the bookkeeping of multipliers, the working set and the log.
+
+use std::time::Instant;
+
+use crate::nlp::{Nlp, Structure};
+
+use super::kkt::Kkt;
+use super::line_search::{self, Merit, armijo, directional_derivative, update_penalty};
+use super::measures::{Measures, measure};
+use super::model::{Model, Point};
+use super::settings::Settings;
+use super::status::{IterationRecord, SolveResult, SqpError, Status, StepKind};
+use super::step::{self, Activity, WorkingSet};
+
+/// Where a solve starts: a primal point and, for a warm start, multipliers.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Start {
+    /// The starting point (projected onto the bounds).
+    pub x: Vec<f64>,
+    /// Constraint multipliers of a previous solve (same convention as [`SolveResult::lambda`]).
+    pub lambda: Option<Vec<f64>>,
+    /// Bound multipliers of a previous solve.
+    pub z: Option<Vec<f64>>,
+}
+
+impl Start {
+    /// A cold start from `x`.
+    pub fn cold(x: Vec<f64>) -> Self {
+        Start {
+            x,
+            lambda: None,
+            z: None,
+        }
+    }
+    /// A warm start from a previous result.
+    pub fn warm(result: &SolveResult) -> Self {
+        Start {
+            x: result.x.clone(),
+            lambda: Some(result.lambda.clone()),
+            z: Some(result.z.clone()),
+        }
+    }
+}
+
+/// A reusable solver: keeps the KKT symbolic analysis between solves of
+/// problems with the same structure (sweeps of neighbouring instances).
+pub struct Solver {
+    /// The settings every solve uses.
+    pub settings: Settings,
+    cache: Option<(usize, usize, Structure, Kkt)>,
+}
+
+impl std::fmt::Debug for Solver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solver")
+            .field("settings", &self.settings)
+            .finish()
+    }
+}
+
+/// Solves `nlp` from `start` with `settings` (a one-off [`Solver`]).
+pub fn solve(
+    nlp: &mut dyn Nlp,
+    start: &Start,
+    settings: &Settings,
+) -> Result<SolveResult, SqpError> {
+    Solver::new(settings.clone()).solve(nlp, start)
+}
+
+impl Solver {
+    /// A solver with the given settings.
+    pub fn new(settings: Settings) -> Self {
+        Solver {
+            settings,
+            cache: None,
+        }
+    }
+
+    fn kkt_for(&mut self, model: &Model) -> Result<Kkt, SqpError> {
+        if let Some((n, m, s, _)) = &self.cache
+            && *n == model.n
+            && *m == model.m
+            && *s == model.structure
+        {
+            let (_, _, _, kkt) = self.cache.take().expect("checked");
+            return Ok(kkt);
+        }
+        Ok(Kkt::new(model.n, model.m, &model.structure)?)
+    }
+
+    /// Solves `nlp` from `start`.
+    pub fn solve(&mut self, nlp: &mut dyn Nlp, start: &Start) -> Result<SolveResult, SqpError> {
+        let t0 = Instant::now();
+        let settings = self.settings.clone();
+        let mut model = Model::new(nlp)?;
+        let (n, m) = (model.n, model.m);
+        if start.x.len() != n {
+            return Err(SqpError::InvalidProblem(format!(
+                "the starting point has {} entries for {n} variables",
+                start.x.len()
+            )));
+        }
+        if let Some(j) = start.x.iter().position(|v| !v.is_finite()) {
+            return Err(SqpError::InvalidProblem(format!(
+                "the starting point is not finite at entry {j}"
+            )));
+        }
+        let x0: Vec<f64> = (0..n)
+            .map(|j| start.x[j].clamp(model.x_lo[j], model.x_hi[j]))
+            .collect();
+        if let Some(g) = settings.scaling_max_gradient {
+            model.choose_scaling(&x0, g)?;
+        }
+        let s_f = model.obj_scale;
+        let mut lambda: Vec<f64> = match &start.lambda {
+            Some(l) if l.len() == m => (0..m).map(|i| l[i] * s_f / model.con_scale[i]).collect(),
+            Some(l) => {
+                return Err(SqpError::InvalidProblem(format!(
+                    "warm-start multipliers have {} entries for {m} constraints",
+                    l.len()
+                )));
+            }
+            None => vec![0.0; m],
+        };
+        let mut z: Vec<f64> = match &start.z {
+            Some(v) if v.len() == n => v.iter().map(|x| x * s_f).collect(),
+            Some(v) => {
+                return Err(SqpError::InvalidProblem(format!(
+                    "warm-start bound multipliers have {} entries for {n} variables",
+                    v.len()
+                )));
+            }
+            None => vec![0.0; n],
+        };
+        let mut kkt = self.kkt_for(&model)?;
+        let mut pt = model.new_point(x0);
+        pt.f = model.eval_fc(&pt.x, &mut pt.c)?;
+        model.eval_derivatives(&mut pt, &lambda)?;
+        let mut ws = WorkingSet::initial(&model, &pt);
+        // A warm start's multipliers tell which bounds and inequalities were active.
+        if start.lambda.is_some() || start.z.is_some() {
+            for j in 0..n {
+                if model.x_lo[j] != model.x_hi[j] {
+                    if z[j] < 0.0 && pt.x[j] <= model.x_lo[j] {
+                        ws.vars[j] = Activity::Lower;
+                    } else if z[j] > 0.0 && pt.x[j] >= model.x_hi[j] {
+                        ws.vars[j] = Activity::Upper;
+                    }
+                }
+            }
+        }
+        let mut nu = 0.0f64;
+        let mut log: Vec<IterationRecord> = Vec::new();
+        if settings.verbose {
+            eprintln!("{}", super::log::header(n, m, kkt.pattern().nnz()));
+        }
+        let mut iteration = 0usize;
+        let (status, message) = loop {
+            let meas = measure(&model, &pt, &lambda, &z);
+            log.push(record(iteration, &pt, &meas, s_f, nu));
+            let converged = meas.error <= settings.tol
+                && meas.primal_unscaled <= settings.constraint_tol
+                && meas.dual_unscaled <= settings.dual_tol;
+            if converged {
+                break (
+                    Status::Optimal,
+                    "the scaled KKT conditions hold".to_string(),
+                );
+            }
+            if iteration >= settings.max_iterations {
+                break (
+                    Status::IterationLimit,
+                    format!(
+                        "stopped after {iteration} iterations (KKT error {:.2e})",
+                        meas.error
+                    ),
+                );
+            }
+            if t0.elapsed().as_secs_f64() >= settings.max_seconds {
+                break (
+                    Status::TimeLimit,
+                    format!(
+                        "stopped after {:.3} s (KKT error {:.2e})",
+                        settings.max_seconds, meas.error
+                    ),
+                );
+            }
+            let current = line_search::merit(&model, &pt);
+            let step = match step::compute(&model, &pt, &ws, &mut kkt, nu.max(1.0), &settings) {
+                Ok(s) => s,
+                Err(e) => break (Status::NumericalError, format!("no search direction: {e}")),
+            };
+            let gd: f64 = pt.g.iter().zip(&step.d).map(|(a, b)| a * b).sum();
+            nu = nu.max(step.penalty);
+            nu = update_penalty(
+                nu,
+                gd,
+                step.curvature,
+                current.theta,
+                step.linearized_violation,
+            );
+            let stalled_elastic = step.kind == StepKind::Elastic
+                && current.theta - step.linearized_violation <= 1e-8 * current.theta;
+            if (nu > settings.max_penalty || stalled_elastic)
+                && infeasible_stationary(&model, &pt, current.theta, settings.constraint_tol)
+            {
+                break (
+                    Status::LocallyInfeasible,
+                    format!(
+                        "the constraint violation {:.3e} cannot be reduced to first order: a stationary point of the infeasibility",
+                        meas.primal_unscaled
+                    ),
+                );
+            }
+            let dd = directional_derivative(gd, nu, current.theta, step.linearized_violation);
+            if dd >= 0.0 && meas.error > 100.0 * settings.tol {
+                break (
+                    Status::NumericalError,
+                    format!(
+                        "the step is not a descent direction of the merit function (directional derivative {dd:.3e}, KKT error {:.3e})",
+                        meas.error
+                    ),
+                );
+            }
+            let outcome =
+                line_search_step(&mut model, &pt, &step, &mut kkt, nu, dd, current, &settings);
+            let last = log.last_mut().expect("a line per iteration");
+            last.step_norm = step.d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            last.regularization = step.delta_w;
+            last.qp_iterations = step.qp_iterations;
+            last.penalty = nu;
+            last.step_kind = Some(step.kind);
+            let Some((alpha, x_new, f_new, c_new, soc)) = outcome else {
+                if current.theta > 0.0
+                    && infeasible_stationary(&model, &pt, current.theta, settings.constraint_tol)
+                {
+                    break (
+                        Status::LocallyInfeasible,
+                        format!(
+                            "the line search failed at a stationary point of the constraint violation {:.3e}",
+                            meas.primal_unscaled
+                        ),
+                    );
+                }
+                break (
+                    Status::NumericalError,
+                    format!(
+                        "the line search failed (step ‖d‖∞ = {:.3e}, directional derivative {:.3e}, KKT error {:.3e})",
+                        last.step_norm, dd, meas.error
+                    ),
+                );
+            };
+            last.step_length = alpha;
+            last.second_order_correction = soc;
+            if settings.verbose {
+                eprintln!("{}", super::log::line(last));
+            }
+            for i in 0..m {
+                lambda[i] += alpha * (step.lambda[i] - lambda[i]);
+            }
+            for j in 0..n {
+                z[j] += alpha * (step.z[j] - z[j]);
+            }
+            ws = step.working_set;
+            pt.x = x_new;
+            pt.f = f_new;
+            pt.c = c_new;
+            if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
+                break (
+                    Status::NumericalError,
+                    format!("derivatives failed at the new point: {e}"),
+                );
+            }
+            iteration += 1;
+        };
+        let meas = measure(&model, &pt, &lambda, &z);
+        if settings.verbose {
+            eprintln!("{}", super::log::line(log.last().expect("final line")));
+            eprintln!(
+                "{}",
+                super::log::footer(status, &message, iteration, t0.elapsed().as_secs_f64())
+            );
+        }
+        let result = SolveResult {
+            status,
+            objective: pt.f / s_f,
+            lambda: (0..m)
+                .map(|i| lambda[i] * model.con_scale[i] / s_f)
+                .collect(),
+            z: z.iter().map(|v| v / s_f).collect(),
+            x: pt.x,
+            primal_infeasibility: meas.primal_unscaled,
+            dual_infeasibility: meas.dual,
+            complementarity: meas.complementarity,
+            kkt_error: meas.error,
+            iterations: iteration,
+            solve_seconds: t0.elapsed().as_secs_f64(),
+            log,
+            message,
+        };
+        let structure = model.structure.clone();
+        self.cache = Some((n, m, structure, kkt));
+        Ok(result)
+    }
+}
+
+fn record(iteration: usize, pt: &Point, meas: &Measures, s_f: f64, nu: f64) -> IterationRecord {
+    IterationRecord {
+        iteration,
+        objective: pt.f / s_f,
+        primal_infeasibility: meas.primal_unscaled,
+        dual_infeasibility: meas.dual,
+        kkt_error: meas.error,
+        step_norm: 0.0,
+        step_length: 0.0,
+        regularization: 0.0,
+        qp_iterations: 0,
+        penalty: nu,
+        step_kind: None,
+        second_order_correction: false,
+    }
+}
+
+/// Whether `pt` is a stationary point of the ℓ1 violation that is not feasible:
+/// no step within a generous trust region reduces the linearized violation.
+fn infeasible_stationary(model: &Model, pt: &Point, theta: f64, constraint_tol: f64) -> bool {
+    if model.unscaled_violation(&pt.c) <= constraint_tol {
+        return false;
+    }
+    let radius = 1.0 + pt.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    match step::best_linearized_violation(model, pt, Some(radius)) {
+        Some((best, _)) => best >= theta * (1.0 - 1e-6),
+        None => false,
+    }
+}
+
+type Accepted = (f64, Vec<f64>, f64, Vec<f64>, bool);
+
+/// Backtracking on the merit function, with one second-order correction of the full step.
+#[allow(clippy::too_many_arguments)]
+fn line_search_step(
+    model: &mut Model,
+    pt: &Point,
+    step: &step::Step,
+    kkt: &mut Kkt,
+    nu: f64,
+    dd: f64,
+    current: Merit,
+    settings: &Settings,
+) -> Option<Accepted> {
+    let (n, m) = (model.n, model.m);
+    let phi0 = current.value(nu);
+    let mut alpha = 1.0;
+    let mut c_trial = vec![0.0; m];
+    let project = |model: &Model, x: &mut [f64]| {
+        for j in 0..x.len() {
+            x[j] = x[j].clamp(model.x_lo[j], model.x_hi[j]);
+        }
+    };
+    while alpha >= settings.min_step {
+        let mut x_trial: Vec<f64> = (0..n).map(|j| pt.x[j] + alpha * step.d[j]).collect();
+        project(model, &mut x_trial);
+        if let Ok(f) = model.eval_fc(&x_trial, &mut c_trial) {
+            let phi = f + nu * model.violation(&c_trial).0;
+            if armijo(phi, phi0, settings.armijo, alpha, dd) {
+                return Some((alpha, x_trial, f, c_trial, false));
+            }
+            if alpha == 1.0 && step.kind == StepKind::Kkt {
+                if let Some(acc) = second_order_correction(
+                    model, pt, step, kkt, &x_trial, &c_trial, nu, phi0, dd, settings,
+                ) {
+                    return Some(acc);
+                }
+            }
+        }
+        alpha *= 0.5;
+    }
+    None
+}
+
+#[allow(clippy::too_many_arguments)]
+fn second_order_correction(
+    model: &mut Model,
+    pt: &Point,
+    step: &step::Step,
+    kkt: &mut Kkt,
+    x_trial: &[f64],
+    c_trial: &[f64],
+    nu: f64,
+    phi0: f64,
+    dd: f64,
+    settings: &Settings,
+) -> Option<Accepted> {
+    let (n, m) = (model.n, model.m);
+    let ws = &step.working_set;
+    let mut rhs = vec![0.0; n + m];
+    for i in 0..m {
+        let target = match ws.cons[i] {
+            Activity::Lower => model.c_lo[i],
+            Activity::Upper => model.c_hi[i],
+            Activity::Inactive => continue,
+        };
+        rhs[n + i] = -(c_trial[i] - target);
+    }
+    kkt.solve(&mut rhs, 1);
+    let mut x_soc: Vec<f64> = (0..n).map(|j| x_trial[j] + rhs[j]).collect();
+    for j in 0..n {
+        let tol = 1e-12 * (1.0 + x_soc[j].abs());
+        if x_soc[j] < model.x_lo[j] - tol || x_soc[j] > model.x_hi[j] + tol {
+            return None;
+        }
+        x_soc[j] = x_soc[j].clamp(model.x_lo[j], model.x_hi[j]);
+    }
+    let _ = pt;
+    let mut c_soc = vec![0.0; m];
+    let f = model.eval_fc(&x_soc, &mut c_soc).ok()?;
+    let phi = f + nu * model.violation(&c_soc).0;
+    armijo(phi, phi0, settings.armijo, 1.0, dd).then_some((1.0, x_soc, f, c_soc, true))
+}

@@ -1,0 +1,519 @@
+//! The search direction of one SQP iteration.
+//!
+//! 1. **Working-set KKT step.** With the working set `W` of the last
+//!    iteration (equalities, the inequalities and bounds believed active),
+//!    solve the equality-constrained QP by one sparse `LDLᵀ` of the KKT matrix
+//!    with inertia control ([`super::kkt`]). If the step keeps every other
+//!    linearized inequality and bound, and the multipliers of `W` have the
+//!    right signs, it solves the full QP: take it.
+//! 2. **Convex QP.** Otherwise solve the QP with clarabel and the
+//!    element-wise convexified Hessian ([`super::qp`]), read the new working
+//!    set off its solution, and try step 1 once more on that set (to keep
+//!    Newton's rate once the active set is identified); if that is still not
+//!    consistent, take clarabel's step.
+//! 3. **Elastic QP.** If the linearized constraints are inconsistent, solve
+//!    the ℓ1-elastic QP, whose slacks are penalized by the merit parameter.
+//!
+//! Everything here is in the solver's scaled units.
+
+use super::kkt::{Kkt, KktError, Regularization, RowRole};
+use super::model::{Model, Point, RowKind};
+use super::qp::{self, QpOptions, QpOutcome};
+use super::settings::Settings;
+use super::status::StepKind;
+
+/// Whether a bound or inequality is held active, and at which side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Activity {
+    /// Not in the working set.
+    Inactive,
+    /// Held at its lower bound (equalities and fixed variables always are).
+    Lower,
+    /// Held at its upper bound.
+    Upper,
+}
+
+/// The working set: an activity per variable bound and per constraint.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WorkingSet {
+    /// Per variable.
+    pub vars: Vec<Activity>,
+    /// Per constraint.
+    pub cons: Vec<Activity>,
+}
+
+impl WorkingSet {
+    /// Equalities and fixed variables, plus inequalities and bounds active (or violated) at `pt`.
+    pub fn initial(model: &Model, pt: &Point) -> Self {
+        let vars = (0..model.n)
+            .map(|j| {
+                let (lo, hi, x) = (model.x_lo[j], model.x_hi[j], pt.x[j]);
+                if lo == hi || x <= lo {
+                    Activity::Lower
+                } else if x >= hi {
+                    Activity::Upper
+                } else {
+                    Activity::Inactive
+                }
+            })
+            .collect();
+        let cons = (0..model.m)
+            .map(|i| match model.kind[i] {
+                RowKind::Equality => Activity::Lower,
+                RowKind::Free => Activity::Inactive,
+                RowKind::Inequality => {
+                    let c = pt.c[i];
+                    let tol = 1e-9 * (1.0 + c.abs());
+                    if c <= model.c_lo[i] + tol {
+                        Activity::Lower
+                    } else if c >= model.c_hi[i] - tol {
+                        Activity::Upper
+                    } else {
+                        Activity::Inactive
+                    }
+                }
+            })
+            .collect();
+        WorkingSet { vars, cons }
+    }
+
+    fn roles(&self) -> Vec<RowRole> {
+        self.vars
+            .iter()
+            .map(|a| {
+                if *a == Activity::Inactive {
+                    RowRole::Active
+                } else {
+                    RowRole::Pinned
+                }
+            })
+            .chain(self.cons.iter().map(|a| {
+                if *a == Activity::Inactive {
+                    RowRole::Pinned
+                } else {
+                    RowRole::Active
+                }
+            }))
+            .collect()
+    }
+
+    /// Number of active inequalities and bounds (not counting equalities and fixed variables).
+    pub fn active_inequalities(&self, model: &Model) -> usize {
+        let v = (0..model.n)
+            .filter(|&j| self.vars[j] != Activity::Inactive && model.x_lo[j] != model.x_hi[j])
+            .count();
+        let c = (0..model.m)
+            .filter(|&i| self.cons[i] != Activity::Inactive && model.kind[i] == RowKind::Inequality)
+            .count();
+        v + c
+    }
+}
+
+/// A computed search direction with its multiplier estimates.
+#[derive(Clone, Debug)]
+pub struct Step {
+    /// The direction `d`.
+    pub d: Vec<f64>,
+    /// Constraint multipliers of the subproblem.
+    pub lambda: Vec<f64>,
+    /// Bound multipliers of the subproblem.
+    pub z: Vec<f64>,
+    /// How it was computed.
+    pub kind: StepKind,
+    /// `δ_w` of the KKT factorization (0 for clarabel steps).
+    pub delta_w: f64,
+    /// Clarabel iterations (0 for a KKT step).
+    pub qp_iterations: usize,
+    /// The linearized ℓ1 violation left at `x + d` (0 unless elastic).
+    pub linearized_violation: f64,
+    /// `dᵀ H̃ d` with the Hessian the step was computed with.
+    pub curvature: f64,
+    /// The working set the step was computed on.
+    pub working_set: WorkingSet,
+    /// The merit penalty the step was computed for (elastic steps), else 0.
+    pub penalty: f64,
+}
+
+/// Why no direction could be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// The KKT matrix could not be regularized.
+    #[error(transparent)]
+    Kkt(#[from] KktError),
+    /// Clarabel failed.
+    #[error("QP subproblem failed: {0}")]
+    Qp(String),
+}
+
+fn bound_of(model: &Model, j: usize, a: Activity) -> f64 {
+    match a {
+        Activity::Lower => model.x_lo[j],
+        Activity::Upper => model.x_hi[j],
+        Activity::Inactive => f64::NAN,
+    }
+}
+
+fn con_target(model: &Model, i: usize, a: Activity) -> f64 {
+    match a {
+        Activity::Lower => model.c_lo[i],
+        Activity::Upper => model.c_hi[i],
+        Activity::Inactive => f64::NAN,
+    }
+}
+
+/// Solves the equality-constrained QP on `ws` by the KKT system. Returns the
+/// step, multipliers and regularization.
+pub fn working_set_step(
+    model: &Model,
+    pt: &Point,
+    ws: &WorkingSet,
+    kkt: &mut Kkt,
+    settings: &Settings,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Regularization), KktError> {
+    let (n, m) = (model.n, model.m);
+    kkt.assemble(&pt.hess, &pt.jac, &ws.roles());
+    let reg = kkt.factor_with_inertia_control(&settings.inertia)?;
+    // Prescribed steps of pinned variables: t_j = bound − x_j.
+    let mut t = vec![0.0; n];
+    for j in 0..n {
+        if ws.vars[j] != Activity::Inactive {
+            t[j] = bound_of(model, j, ws.vars[j]) - pt.x[j];
+        }
+    }
+    let mut ht = vec![0.0; n];
+    let mut jt = vec![0.0; m];
+    model.hess_mul(&pt.hess, &t, &mut ht);
+    model.jac_mul(&pt.jac, &t, &mut jt);
+    let mut rhs = vec![0.0; n + m];
+    for j in 0..n {
+        rhs[j] = if ws.vars[j] == Activity::Inactive {
+            -pt.g[j] - ht[j]
+        } else {
+            t[j]
+        };
+    }
+    for i in 0..m {
+        if ws.cons[i] != Activity::Inactive {
+            rhs[n + i] = -(pt.c[i] - con_target(model, i, ws.cons[i])) - jt[i];
+        }
+    }
+    kkt.solve(&mut rhs, 1);
+    let d = rhs[..n].to_vec();
+    let lambda = rhs[n..].to_vec();
+    // Bound multipliers of pinned variables from stationarity: z = −(g + H d + Jᵀλ).
+    let mut hd = vec![0.0; n];
+    let mut jl = vec![0.0; n];
+    model.hess_mul(&pt.hess, &d, &mut hd);
+    model.jac_t_mul(&pt.jac, &lambda, &mut jl);
+    let z: Vec<f64> = (0..n)
+        .map(|j| {
+            if ws.vars[j] == Activity::Inactive {
+                0.0
+            } else {
+                -(pt.g[j] + hd[j] + reg.delta_w * d[j] + jl[j])
+            }
+        })
+        .collect();
+    Ok((d, lambda, z, reg))
+}
+
+/// Whether a working-set step solves the full QP: inactive rows stay
+/// feasible, active ones have correctly signed multipliers.
+fn consistent(
+    model: &Model,
+    pt: &Point,
+    ws: &WorkingSet,
+    d: &[f64],
+    lambda: &[f64],
+    z: &[f64],
+) -> bool {
+    let scale = 1.0 + lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
+    let sign_tol = 1e-9 * scale;
+    for j in 0..model.n {
+        let (lo, hi) = (model.x_lo[j], model.x_hi[j]);
+        if lo == hi {
+            continue;
+        }
+        match ws.vars[j] {
+            Activity::Inactive => {
+                let x = pt.x[j] + d[j];
+                let tol = 1e-12 * (1.0 + x.abs());
+                if x < lo - tol || x > hi + tol {
+                    return false;
+                }
+            }
+            Activity::Lower => {
+                if z[j] > sign_tol {
+                    return false;
+                }
+            }
+            Activity::Upper => {
+                if z[j] < -sign_tol {
+                    return false;
+                }
+            }
+        }
+    }
+    let mut jd = vec![0.0; model.m];
+    model.jac_mul(&pt.jac, d, &mut jd);
+    for i in 0..model.m {
+        // Rows in the working set must hold: a regularized solve of an
+        // inconsistent working set only satisfies them in a least-squares sense.
+        if ws.cons[i] != Activity::Inactive {
+            let target = con_target(model, i, ws.cons[i]);
+            let c = pt.c[i] + jd[i];
+            if (c - target).abs() > 1e-9 * (1.0 + pt.c[i].abs() + target.abs()) {
+                return false;
+            }
+        }
+        if model.kind[i] != RowKind::Inequality {
+            continue;
+        }
+        match ws.cons[i] {
+            Activity::Inactive => {
+                let c = pt.c[i] + jd[i];
+                let tol = 1e-9 * (1.0 + c.abs());
+                if c < model.c_lo[i] - tol || c > model.c_hi[i] + tol {
+                    return false;
+                }
+            }
+            Activity::Lower => {
+                if lambda[i] > sign_tol {
+                    return false;
+                }
+            }
+            Activity::Upper => {
+                if lambda[i] < -sign_tol {
+                    return false;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// The working set a QP solution reveals.
+fn working_set_of(model: &Model, pt: &Point, sol: &qp::QpSolution) -> WorkingSet {
+    let mut ws = WorkingSet::initial(model, pt);
+    let mut jd = vec![0.0; model.m];
+    model.jac_mul(&pt.jac, &sol.d, &mut jd);
+    let active = |slack: f64, mult: f64, bound: f64| {
+        slack <= 1e-7 * (1.0 + bound.abs()) && mult.abs() > 1e-12
+    };
+    for j in 0..model.n {
+        let (lo, hi) = (model.x_lo[j], model.x_hi[j]);
+        if lo == hi {
+            ws.vars[j] = Activity::Lower;
+            continue;
+        }
+        let x = pt.x[j] + sol.d[j];
+        ws.vars[j] = if lo.is_finite() && active(x - lo, sol.z[j], lo) && sol.z[j] < 0.0 {
+            Activity::Lower
+        } else if hi.is_finite() && active(hi - x, sol.z[j], hi) && sol.z[j] > 0.0 {
+            Activity::Upper
+        } else {
+            Activity::Inactive
+        };
+    }
+    for i in 0..model.m {
+        if model.kind[i] != RowKind::Inequality {
+            continue;
+        }
+        let c = pt.c[i] + jd[i];
+        let l = sol.lambda[i];
+        ws.cons[i] = if model.c_lo[i].is_finite()
+            && active(c - model.c_lo[i], l, model.c_lo[i])
+            && l < 0.0
+        {
+            Activity::Lower
+        } else if model.c_hi[i].is_finite()
+            && active(model.c_hi[i] - c, l, model.c_hi[i])
+            && l > 0.0
+        {
+            Activity::Upper
+        } else {
+            Activity::Inactive
+        };
+    }
+    ws
+}
+
+/// The ℓ1 violation of the linearized constraints at `x + d`.
+fn linearized_violation(model: &Model, pt: &Point, d: &[f64]) -> f64 {
+    let mut jd = vec![0.0; model.m];
+    model.jac_mul(&pt.jac, d, &mut jd);
+    (0..model.m)
+        .map(|i| model.row_violation(i, pt.c[i] + jd[i]))
+        .sum()
+}
+
+fn curvature(model: &Model, hess: &[f64], d: &[f64], delta_w: f64) -> f64 {
+    let mut hd = vec![0.0; model.n];
+    model.hess_mul(hess, d, &mut hd);
+    hd.iter().zip(d).map(|(a, b)| a * b).sum::<f64>()
+        + delta_w * d.iter().map(|x| x * x).sum::<f64>()
+}
+
+/// Computes the search direction at `pt` (steps 1–3 of the module header).
+pub fn compute(
+    model: &Model,
+    pt: &Point,
+    ws: &WorkingSet,
+    kkt: &mut Kkt,
+    penalty: f64,
+    settings: &Settings,
+) -> Result<Step, StepError> {
+    if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, ws, kkt, settings)
+        && consistent(model, pt, ws, &d, &lambda, &z)
+    {
+        let curv = curvature(model, &pt.hess, &d, reg.delta_w);
+        let lin = linearized_violation(model, pt, &d);
+        return Ok(Step {
+            d,
+            lambda,
+            z,
+            kind: StepKind::Kkt,
+            delta_w: reg.delta_w,
+            qp_iterations: 0,
+            linearized_violation: lin,
+            curvature: curv,
+            working_set: ws.clone(),
+            penalty: 0.0,
+        });
+    }
+    let p_vals = qp::convexify(model, &pt.hess);
+    let plain = QpOptions {
+        objective_weight: 1.0,
+        elastic: None,
+        trust_radius: None,
+    };
+    let sol = qp::solve(model, pt, &p_vals, &plain);
+    match &sol.outcome {
+        QpOutcome::Solved => {
+            let new_ws = working_set_of(model, pt, &sol);
+            if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, &new_ws, kkt, settings)
+                && consistent(model, pt, &new_ws, &d, &lambda, &z)
+            {
+                let curv = curvature(model, &pt.hess, &d, reg.delta_w);
+                let lin = linearized_violation(model, pt, &d);
+                return Ok(Step {
+                    d,
+                    lambda,
+                    z,
+                    kind: StepKind::Kkt,
+                    delta_w: reg.delta_w,
+                    qp_iterations: sol.iterations,
+                    linearized_violation: lin,
+                    curvature: curv,
+                    working_set: new_ws,
+                    penalty: 0.0,
+                });
+            }
+            let curv = curvature(model, &p_vals, &sol.d, 0.0);
+            let lin = linearized_violation(model, pt, &sol.d);
+            Ok(Step {
+                d: sol.d,
+                lambda: sol.lambda,
+                z: sol.z,
+                kind: StepKind::Qp,
+                delta_w: 0.0,
+                qp_iterations: sol.iterations,
+                linearized_violation: lin,
+                curvature: curv,
+                working_set: new_ws,
+                penalty: 0.0,
+            })
+        }
+        QpOutcome::Infeasible => steered_elastic_step(model, pt, &p_vals, penalty, sol.iterations),
+        QpOutcome::Failed(msg) => Err(StepError::Qp(msg.clone())),
+    }
+}
+
+/// The elastic step with the penalty steered (Byrd, Nocedal & Waltz 2008):
+/// raised tenfold until the step achieves a tenth of the reduction in
+/// linearized violation that the best feasibility step could.
+fn steered_elastic_step(
+    model: &Model,
+    pt: &Point,
+    p_vals: &[f64],
+    penalty: f64,
+    previous_iterations: usize,
+) -> Result<Step, StepError> {
+    let theta = model.violation(&pt.c).0;
+    let best = best_linearized_violation(model, pt, None)
+        .map(|(b, _)| b)
+        .unwrap_or(0.0);
+    let wanted = 0.1 * (theta - best).max(0.0);
+    let mut nu = penalty.max(1.0);
+    let mut iterations = previous_iterations;
+    let mut step = elastic_step(model, pt, p_vals, nu, iterations)?;
+    for _ in 0..12 {
+        let achieved = theta - step.linearized_violation;
+        if step.linearized_violation <= 1e-12 * (1.0 + theta) || achieved >= wanted {
+            break;
+        }
+        nu *= 10.0;
+        iterations = step.qp_iterations;
+        step = elastic_step(model, pt, p_vals, nu, iterations)?;
+    }
+    Ok(step)
+}
+
+/// The ℓ1-elastic QP step with slack penalty `penalty`.
+pub fn elastic_step(
+    model: &Model,
+    pt: &Point,
+    p_vals: &[f64],
+    penalty: f64,
+    previous_iterations: usize,
+) -> Result<Step, StepError> {
+    let opts = QpOptions {
+        objective_weight: 1.0,
+        elastic: Some(penalty),
+        trust_radius: None,
+    };
+    let sol = qp::solve(model, pt, p_vals, &opts);
+    match &sol.outcome {
+        QpOutcome::Solved => {
+            let ws = working_set_of(model, pt, &sol);
+            let curv = curvature(model, p_vals, &sol.d, 0.0);
+            Ok(Step {
+                linearized_violation: sol.elastic_violation,
+                d: sol.d,
+                lambda: sol.lambda,
+                z: sol.z,
+                kind: StepKind::Elastic,
+                delta_w: 0.0,
+                qp_iterations: previous_iterations + sol.iterations,
+                curvature: curv,
+                working_set: ws,
+                penalty,
+            })
+        }
+        QpOutcome::Infeasible => Err(StepError::Qp(
+            "the elastic QP reported infeasibility".into(),
+        )),
+        QpOutcome::Failed(msg) => Err(StepError::Qp(msg.clone())),
+    }
+}
+
+/// The best linearized ℓ1 violation reachable (within `‖d‖∞ ≤ radius` if given; an LP,
+/// solved by clarabel): if it is no better than the current violation, the
+/// point is a stationary point of the violation.
+pub fn best_linearized_violation(
+    model: &Model,
+    pt: &Point,
+    radius: Option<f64>,
+) -> Option<(f64, Vec<f64>)> {
+    let zeros = vec![0.0; model.structure.hessian_len()];
+    let opts = QpOptions {
+        objective_weight: 0.0,
+        elastic: Some(1.0),
+        trust_radius: radius,
+    };
+    let sol = qp::solve(model, pt, &zeros, &opts);
+    match sol.outcome {
+        QpOutcome::Solved => Some((sol.elastic_violation, sol.d)),
+        _ => None,
+    }
+}

@@ -1,0 +1,133 @@
+//! Tests of the transcription against finite differences, on a system that
+//! uses every feature of the DSL, in every variant (end velocity, time-free,
+//! terminal outputs).
+
+use crate::fd_check::{TestPoints, check_nlp};
+use crate::nlp::Nlp;
+use crate::system::Problem;
+
+use super::{Dmoc, FreeTime, Guess, Spec};
+
+crate::problem! {
+    /// A planar body on a spring with a pendulum arm: midpoint cost and
+    /// constraints, node constraints and an output.
+    pub Everything {
+        params { m = 1.3, k = 2.0, l = 0.7, g = 9.81 }
+        coords { x, theta }
+        controls { f, tau }
+        lagrangian {
+            0.5 * (m + 0.5) * qd.x * qd.x + 0.5 * m * l * l * qd.theta * qd.theta
+                + m * l * qd.x * qd.theta * q.theta.cos()
+                - 0.5 * k * q.x * q.x + m * g * l * q.theta.cos()
+        }
+        forces { x: u.f * (1.0 + 0.1 * q.theta.sin()), theta: u.tau - 0.2 * u.f * q.x }
+        cost { u.f * u.f + 2.0 * u.tau * u.tau + 0.1 * q.x * q.x * u.tau * u.tau }
+        midpoint_cost { 0.3 * qd.x * qd.x * q.theta.cos() + 0.05 * qd.theta.powi(4) }
+        constraints {
+            -5.0 <= u.f <= 5.0;
+            q.x * q.x + u.tau * q.theta <= 4.0;
+        }
+        midpoint_constraints { qd.x * qd.theta.cos() <= 10.0 }
+        outputs { tip: [q.x + l * q.theta.sin(), -l * q.theta.cos()] }
+    }
+}
+
+fn spec(end_velocity: bool, free: bool, output: bool) -> Spec {
+    Spec {
+        nodes: 6,
+        duration: 1.2,
+        free_time: free.then_some(FreeTime {
+            min_duration: 0.5,
+            max_duration: 2.0,
+            weight: 3.0,
+        }),
+        start_q: vec![0.1, 0.2],
+        start_qdot: vec![0.3, -0.4],
+        end_q: if output {
+            vec![None, None]
+        } else {
+            vec![Some(1.0), Some(2.5)]
+        },
+        end_qdot: if end_velocity {
+            vec![Some(0.0), None]
+        } else {
+            vec![None, None]
+        },
+        end_outputs: if output {
+            vec![("tip".into(), vec![1.0, 0.3])]
+        } else {
+            Vec::new()
+        },
+        fixed_controls: vec![None, None],
+    }
+}
+
+#[test]
+fn every_variant_has_exact_nlp_derivatives() {
+    let sys = Everything::with_params(&[]).unwrap();
+    let mut rng = TestPoints::new(5);
+    for &(ev, ft, out) in &[
+        (false, false, false),
+        (true, false, false),
+        (false, true, false),
+        (true, true, true),
+        (false, false, true),
+    ] {
+        let mut nlp = Dmoc::new(&sys, spec(ev, ft, out)).unwrap();
+        let mut x = nlp.guess(Guess::Quadratic, None);
+        for v in x.iter_mut() {
+            *v += rng.uniform(-0.3, 0.3);
+        }
+        if let Some(h) = nlp.layout().h() {
+            x[h] = 0.27;
+        }
+        let lambda = rng.vector(nlp.num_constraints(), -2.0, 2.0);
+        let bad = check_nlp(&mut nlp, &x, 0.7, &lambda, 1e-6);
+        assert!(
+            bad.is_empty(),
+            "variant (end velocity {ev}, free time {ft}, output {out}): {} mismatches, first {}",
+            bad.len(),
+            bad[0]
+        );
+    }
+}
+
+#[test]
+fn inconsistent_data_are_errors_naming_the_problem() {
+    let sys = Everything::with_params(&[]).unwrap();
+    let mut s = spec(false, false, false);
+    s.start_q = vec![0.0];
+    assert!(
+        Dmoc::new(&sys, s)
+            .unwrap_err()
+            .to_string()
+            .contains("start q")
+    );
+    let mut s = spec(false, false, false);
+    s.nodes = 1;
+    assert!(Dmoc::new(&sys, s).is_err());
+    let mut s = spec(false, false, false);
+    s.start_qdot[1] = f64::NAN;
+    assert!(
+        Dmoc::new(&sys, s)
+            .unwrap_err()
+            .to_string()
+            .contains("theta")
+    );
+    let mut s = spec(false, false, false);
+    s.end_outputs = vec![("nose".into(), vec![0.0])];
+    assert!(
+        Dmoc::new(&sys, s)
+            .unwrap_err()
+            .to_string()
+            .contains("no output `nose`")
+    );
+    let mut s = spec(false, true, false);
+    s.duration = 3.0;
+    assert!(
+        Dmoc::new(&sys, s)
+            .unwrap_err()
+            .to_string()
+            .contains("outside the duration bounds")
+    );
+}

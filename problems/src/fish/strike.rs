@@ -1,0 +1,166 @@
+//! The fish strike (spec §1–§5), as a problem file.
+//!
+//! A neutrally buoyant ellipsoid in an ideal fluid: `L = ½ vᵀ M v + ½ ωᵀ J ω`
+//! (A3) with `v = Rᵀ ḃ`, `ω = W(θ, ψ) η̇`, written in mass-matrix form
+//! `M(q) = diag(R M Rᵀ, Wᵀ J W)` so that derivatives are taken in the space of
+//! the three angles only. Body-frame force `F` and torque `T` act through
+//! `Q(q, u) = (R F, Wᵀ T)`; the cost is `K = Σ F_i² + (a_i T_i)²` (2.7); the
+//! pitch stays within `±84°`; the output `nose = b + R (l1, 0, 0)ᵀ` serves the
+//! head-only terminal condition. The variants (fixed end velocity, head-only,
+//! time-free) are their own files next to this one and reuse this system.
+
+use dmoc_core::rotation::{body_rate_map, congruence_diag, euler_xyz};
+use dmoc_core::{Dual, Real};
+use nalgebra::Matrix3;
+
+use super::body::Body;
+
+/// `diag(a, b)` for two 3 × 3 blocks, as the 6 × 6 mass matrix.
+pub fn block_diag<D: Dual>(a: &Matrix3<Real<D>>, b: &Matrix3<Real<D>>) -> [[Real<D>; 6]; 6] {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| match (i < 3, j < 3) {
+            (true, true) => a[(i, j)],
+            (false, false) => b[(i - 3, j - 3)],
+            _ => Real::constant(0.0),
+        })
+    })
+}
+
+dmoc_core::problem! {
+    /// The knifefish prey strike: an ellipsoid driven by body-frame forces and
+    /// torques to a prescribed final configuration at least effort (spec §5).
+    pub FishStrike {
+        params { l1 = 4.105, l2 = 0.399, l3 = 0.851, pitch_limit_deg = 84.0 }
+        derived {
+            let body = Body::from_semi_axes([l1, l2, l3])?;
+            m1 = body.effective_mass[0];
+            m2 = body.effective_mass[1];
+            m3 = body.effective_mass[2];
+            j1 = body.effective_inertia[0];
+            j2 = body.effective_inertia[1];
+            j3 = body.effective_inertia[2];
+            a1 = body.cost_scale[0];
+            a2 = body.cost_scale[1];
+            a3 = body.cost_scale[2];
+            pitch_limit = pitch_limit_deg.to_radians();
+        }
+        coords { x, y, z, phi, theta, psi }
+        controls { F1, F2, F3, T1, T2, T3 }
+        mass_matrix {
+            let r = euler_xyz(q.phi, q.theta, q.psi);
+            let w = body_rate_map(q.theta, q.psi);
+            block_diag(&congruence_diag(&r, [m1, m2, m3]), &congruence_diag(&w.transpose(), [j1, j2, j3]))
+        }
+        input_matrix {
+            let r = euler_xyz(q.phi, q.theta, q.psi);
+            let w = body_rate_map(q.theta, q.psi);
+            block_diag(&r, &w.transpose())
+        }
+        cost {
+            u.F1 * u.F1 + u.F2 * u.F2 + u.F3 * u.F3
+                + (a1 * u.T1).square() + (a2 * u.T2).square() + (a3 * u.T3).square()
+        }
+        constraints { -pitch_limit <= q.theta <= pitch_limit }
+        outputs {
+            nose: {
+                let r = euler_xyz(q.phi, q.theta, q.psi);
+                [q.x + l1 * r[(0, 0)], q.y + l1 * r[(1, 0)], q.z + l1 * r[(2, 0)]]
+            }
+        }
+        terminal { configuration = q, velocity = free }
+        time { fixed }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dmoc_core::fd_check::{TestPoints, check_system, compare};
+    use dmoc_core::jet::{Order, ScalarJet, VectorJet};
+    use dmoc_core::rotation::vec3;
+    use dmoc_core::system::{Problem, System};
+
+    dmoc_core::problem! {
+        /// The same fish, written as a general Lagrangian (A3): the generic derivative path.
+        pub FishGeneral {
+            params { l1 = 4.105, l2 = 0.399, l3 = 0.851 }
+            derived {
+                let body = Body::from_semi_axes([l1, l2, l3])?;
+                m1 = body.effective_mass[0];
+                m2 = body.effective_mass[1];
+                m3 = body.effective_mass[2];
+                j1 = body.effective_inertia[0];
+                j2 = body.effective_inertia[1];
+                j3 = body.effective_inertia[2];
+            }
+            coords { x, y, z, phi, theta, psi }
+            controls { F1, F2, F3, T1, T2, T3 }
+            lagrangian {
+                let v = euler_xyz(q.phi, q.theta, q.psi).transpose() * vec3(qd.x, qd.y, qd.z);
+                let w = body_rate_map(q.theta, q.psi) * vec3(qd.phi, qd.theta, qd.psi);
+                0.5 * (m1 * v[0] * v[0] + m2 * v[1] * v[1] + m3 * v[2] * v[2])
+                    + 0.5 * (j1 * w[0] * w[0] + j2 * w[1] * w[1] + j3 * w[2] * w[2])
+            }
+            forces {
+                let f = euler_xyz(q.phi, q.theta, q.psi) * vec3(u.F1, u.F2, u.F3);
+                let t = body_rate_map(q.theta, q.psi).transpose() * vec3(u.T1, u.T2, u.T3);
+                x: f[0], y: f[1], z: f[2], phi: t[0], theta: t[1], psi: t[2]
+            }
+        }
+    }
+
+    #[test]
+    fn fish_derivatives_are_exact() {
+        let fish = FishStrike::with_params(&[]).unwrap();
+        let bad = check_system(&fish, 4, 11, 1e-6);
+        assert!(
+            bad.is_empty(),
+            "{} mismatches, first: {}",
+            bad.len(),
+            bad[0]
+        );
+    }
+
+    #[test]
+    fn structured_forms_agree_with_the_general_ones() {
+        let fast = FishStrike::with_params(&[]).unwrap();
+        let general = FishGeneral::with_params(&[]).unwrap();
+        let mut rng = TestPoints::new(3);
+        let mut bad = Vec::new();
+        for _ in 0..10 {
+            let y = rng.vector(12, -1.2, 1.2);
+            let w = rng.vector(12, -1.0, 1.0);
+            let (mut a, mut b) = (ScalarJet::new(12), ScalarJet::new(12));
+            fast.lagrangian_jet(&y, Order::Hessian, Some(&w), &mut a);
+            general.lagrangian_jet(&y, Order::Hessian, Some(&w), &mut b);
+            compare("value", &[a.value], &[b.value], 1e-13, &mut bad);
+            compare("gradient", &a.grad, &b.grad, 1e-13, &mut bad);
+            compare("Hessian", &a.hess, &b.hess, 1e-13, &mut bad);
+            compare("D³L[w]", &a.third, &b.third, 1e-12, &mut bad);
+            let x = rng.vector(12, -1.2, 1.2);
+            let (mut fa, mut fb) = (VectorJet::new(6, 12), VectorJet::new(6, 12));
+            fast.forces_jet(&x, Order::Hessian, &mut fa);
+            general.forces_jet(&x, Order::Hessian, &mut fb);
+            compare("Q", &fa.value, &fb.value, 1e-13, &mut bad);
+            compare("∂Q", &fa.jac, &fb.jac, 1e-13, &mut bad);
+            compare("∂²Q", &fa.hess, &fb.hess, 1e-13, &mut bad);
+        }
+        assert!(
+            bad.is_empty(),
+            "{} mismatches, first: {}",
+            bad.len(),
+            bad[0]
+        );
+    }
+
+    #[test]
+    fn derived_parameters_come_from_the_body() {
+        let fish = FishStrike::with_params(&[("l1".into(), 5.0)]).unwrap();
+        let body = Body::from_semi_axes([5.0, 0.399, 0.851]).unwrap();
+        assert_eq!(fish.m1, body.effective_mass[0]);
+        assert_eq!(fish.a3, body.cost_scale[2]);
+        assert!((fish.pitch_limit - 84f64.to_radians()).abs() < 1e-15);
+        let err = FishStrike::with_params(&[("l2".into(), -1.0)]).unwrap_err();
+        assert!(err.to_string().contains("l2"), "{err}");
+    }
+}

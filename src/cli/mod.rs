@@ -1,0 +1,100 @@
+//! Argument parsing and dispatch of the `dmoc` program.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+mod common;
+mod simulate;
+mod solve;
+
+pub use common::CliError;
+
+/// dmoc: discrete mechanics and optimal control.
+#[derive(Parser, Debug)]
+#[command(name = "dmoc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the problem files.
+    List,
+    /// Simulate a problem file with the variational integrator (zero controls).
+    Simulate(simulate::Args),
+    /// Solve a problem file's optimal control problem.
+    Solve(solve::Args),
+    /// Check a problem file's exact derivatives against finite differences.
+    Check {
+        /// The problem file, e.g. `pendulum`.
+        problem: String,
+        /// Random points to check.
+        #[arg(long, default_value_t = 5)]
+        points: usize,
+        /// Parameter values, `name=value` (repeatable).
+        #[arg(long = "param", value_parser = common::parse_param)]
+        params: Vec<(String, f64)>,
+    },
+}
+
+/// Runs the program; returns the exit code.
+pub fn run() -> i32 {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        Command::List => list(),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Solve(a) => solve::run(a),
+        Command::Check {
+            problem,
+            points,
+            params,
+        } => check(&problem, points, &params),
+    };
+    match outcome {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("dmoc: error: {e}");
+            2
+        }
+    }
+}
+
+fn list() -> Result<i32, CliError> {
+    println!(
+        "{:<18} {:>6} {:>8}  description",
+        "problem", "coords", "controls"
+    );
+    for e in dmoc::problems::registry::registry() {
+        let first_line = e.info.doc.lines().next().unwrap_or("");
+        println!(
+            "{:<18} {:>6} {:>8}  {first_line}",
+            e.key,
+            e.info.nq(),
+            e.info.nu()
+        );
+    }
+    Ok(0)
+}
+
+fn check(problem: &str, points: usize, params: &[(String, f64)]) -> Result<i32, CliError> {
+    let entry = common::find(problem)?;
+    let sys = entry.build(params).map_err(|e| CliError(e.to_string()))?;
+    let bad = dmoc::fd_check::check_system(sys.as_ref(), points, 1, 1e-6);
+    if bad.is_empty() {
+        println!(
+            "{problem}: every jet agrees with central differences at {points} random points (relative 1e-6)"
+        );
+        Ok(0)
+    } else {
+        for m in bad.iter().take(20) {
+            println!("{m}");
+        }
+        println!("{problem}: {} mismatches", bad.len());
+        Ok(1)
+    }
+}
+
+#[allow(dead_code)]
+fn _unused(_: PathBuf) {}

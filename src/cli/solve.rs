@@ -1,0 +1,111 @@
+//! `dmoc solve`: an optimal control problem of any problem file.
+
+use std::path::PathBuf;
+
+use dmoc::ocp::{self, StartPoint};
+use dmoc::sqp::Status;
+use dmoc::transcription::Guess;
+
+use super::common::{CliError, find, load_instance, parse_param, write_file};
+
+/// The initial guess shapes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum GuessArg {
+    /// Linear in the coordinates between start and end.
+    Linear,
+    /// Quadratic, consistent with the start velocity.
+    Quadratic,
+}
+
+/// Arguments of `dmoc solve`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The problem file, e.g. `pendulum`.
+    problem: String,
+    /// The instance (default: the problem's own default instance).
+    instance: Option<PathBuf>,
+    /// Number of nodes N.
+    #[arg(long)]
+    nodes: Option<usize>,
+    /// Duration (s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Parameter values, `name=value` (repeatable; after the instance's).
+    #[arg(long = "param", value_parser = parse_param)]
+    params: Vec<(String, f64)>,
+    /// Initial guess (default: the instance's, else linear).
+    #[arg(long, value_enum)]
+    guess: Option<GuessArg>,
+    /// Write the result as JSON.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the trajectory as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Print the solver's iteration log.
+    #[arg(long)]
+    verbose: bool,
+}
+
+/// Runs `dmoc solve`.
+pub fn run(a: Args) -> Result<i32, CliError> {
+    let entry = find(&a.problem)?;
+    let mut inst = load_instance(entry, a.instance.as_deref())?;
+    inst.params.extend(a.params.iter().cloned());
+    if let Some(n) = a.nodes {
+        if n < 2 {
+            return Err(CliError(format!("--nodes must be at least 2, got {n}")));
+        }
+        inst.spec.nodes = n;
+    }
+    if let Some(t) = a.duration {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CliError(format!("--duration must be positive, got {t}")));
+        }
+        inst.spec.duration = t;
+    }
+    if a.verbose {
+        inst.settings.verbose = true;
+    }
+    let guess = match a.guess {
+        Some(GuessArg::Linear) => Guess::Linear,
+        Some(GuessArg::Quadratic) => Guess::Quadratic,
+        None => inst.guess,
+    };
+    let sys = entry.build(&inst.params)?;
+    let result = ocp::solve(
+        sys.as_ref(),
+        &inst.spec,
+        &inst.settings,
+        &StartPoint::Guess(guess),
+    )?;
+    println!(
+        "{}: {} after {} iterations in {:.4} s; objective {:.10e}; primal infeasibility {:.2e}, KKT error {:.2e}",
+        a.problem,
+        result.status,
+        result.iterations,
+        result.solve_seconds,
+        result.objective,
+        result.primal_infeasibility,
+        result.kkt_error
+    );
+    if result.status != Status::Optimal {
+        println!("  {}", result.message);
+    }
+    if let Some(p) = &a.out {
+        let text = serde_json::to_string_pretty(&result).map_err(|e| CliError(e.to_string()))?;
+        write_file(p, &text)?;
+    }
+    if let Some(p) = &a.csv {
+        let mut buf = Vec::new();
+        result
+            .write_csv(&mut buf)
+            .map_err(|e| CliError(e.to_string()))?;
+        write_file(p, &String::from_utf8_lossy(&buf))?;
+    }
+    Ok(if result.status == Status::Optimal {
+        0
+    } else {
+        1
+    })
+}

@@ -1,0 +1,992 @@
+//! Integration tests of the sparse SQP solver on Hock–Schittkowski problems.
+//!
+//! 1. the problem definitions themselves: `f(x*) = f*` and `x*` feasible;
+//! 2. every problem from its standard start reaches `Optimal` at `f*`;
+//! 3. infeasible problems end as `LocallyInfeasible`, in bounded iterations;
+//! 4. the KKT error converges superlinearly (HS071, HS100, HS065);
+//! 5. a warm start from a solution terminates at once, at the same point;
+//! 6. determinism: same input, same bits (also through a reused `Solver`);
+//! 7. limits and invalid input: iteration and time limits, NaN or wrong-length
+//!    starts, inconsistent bounds;
+//! 8. the verbose log runs.
+//!
+//! Run with `cargo test --release --test solver -- --nocapture` to see the tables.
+
+mod hs;
+
+use dmoc::nlp::dense::{DenseNlp, DenseProblem};
+use dmoc::nlp::{Bounds, EvalError, Nlp, Request};
+use dmoc::sqp::{Settings, SolveResult, Solver, SqpError, Start, Status, solve};
+use dmoc::{Dual, Real};
+
+use hs::Case;
+
+/// `|f − f*| ≤ F_TOL · max(1, |f*|)`.
+const F_TOL: f64 = 1e-6;
+
+fn eval_fc(nlp: &mut dyn Nlp, x: &[f64]) -> (f64, Vec<f64>) {
+    let mut f = 0.0;
+    let mut c = vec![0.0; nlp.num_constraints()];
+    nlp.eval(
+        x,
+        Request {
+            objective: Some(&mut f),
+            constraints: Some(&mut c),
+            ..Default::default()
+        },
+    )
+    .expect("evaluation at a test point");
+    (f, c)
+}
+
+/// `‖c − proj(c)‖∞` and the bound violation of `x`, unscaled.
+fn violation(nlp: &mut dyn Nlp, x: &[f64]) -> f64 {
+    let b = nlp.bounds();
+    let (_, c) = eval_fc(nlp, x);
+    let cv = c
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| (b.c_lo[i] - v).max(v - b.c_hi[i]).max(0.0))
+        .fold(0.0f64, f64::max);
+    let xv = x
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| (b.x_lo[j] - v).max(v - b.x_hi[j]).max(0.0))
+        .fold(0.0f64, f64::max);
+    cv.max(xv)
+}
+
+fn f_error(f: f64, f_star: f64) -> f64 {
+    (f - f_star).abs() / f_star.abs().max(1.0)
+}
+
+fn solve_case(case: &Case, settings: &Settings) -> Result<SolveResult, SqpError> {
+    let mut nlp = (case.nlp)();
+    solve(nlp.as_mut(), &Start::cold(case.x0.clone()), settings)
+}
+
+fn find(name: &str) -> Case {
+    hs::hock_schittkowski()
+        .into_iter()
+        .chain(hs::extra())
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no problem {name}"))
+}
+
+// ---------------------------------------------------------------------------
+// 1. The definitions
+// ---------------------------------------------------------------------------
+
+#[test]
+fn published_solutions_satisfy_the_transcribed_problems() {
+    let mut cases = hs::hock_schittkowski();
+    cases.push(hs::hs013());
+    cases.extend(hs::extra());
+    let mut failures = Vec::new();
+    eprintln!(
+        "{:<6} {:>16} {:>16} {:>10} {:>10}",
+        "prob", "f(x*)", "f*", "rel err", "viol(x*)"
+    );
+    for case in &cases {
+        let mut nlp = (case.nlp)();
+        assert_eq!(nlp.num_variables(), case.n, "{}: n", case.name);
+        assert_eq!(case.x0.len(), case.n, "{}: start length", case.name);
+        let b = nlp.bounds();
+        assert!(
+            b.x_lo.iter().zip(&b.x_hi).all(|(l, h)| l <= h),
+            "{}: variable bounds",
+            case.name
+        );
+        let Some(x_star) = &case.x_star else { continue };
+        let (f, _) = eval_fc(nlp.as_mut(), x_star);
+        let err = f_error(f, case.f_star);
+        let viol = violation(nlp.as_mut(), x_star);
+        eprintln!(
+            "{:<6} {:>16.10} {:>16.10} {:>10.2e} {:>10.2e}",
+            case.name, f, case.f_star, err, viol
+        );
+        if err > 1e-8 {
+            failures.push(format!(
+                "{}: f(x*) = {f} but f* = {}",
+                case.name, case.f_star
+            ));
+        }
+        if viol > case.x_star_tol {
+            failures.push(format!(
+                "{}: x* violates the constraints by {viol:e}",
+                case.name
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+// ---------------------------------------------------------------------------
+// 2. Every problem solved from its standard start
+// ---------------------------------------------------------------------------
+
+#[test]
+fn hock_schittkowski_problems_reach_the_published_optimum() {
+    let settings = Settings::default();
+    let mut failures = Vec::new();
+    eprintln!(
+        "\n{:<6} {:<18} {:>5} {:>18} {:>18} {:>9} {:>9} {:>9}  note",
+        "prob", "status", "iter", "f", "f*", "|f-f*|", "viol", "|x-x*|"
+    );
+    for case in hs::hock_schittkowski().into_iter().chain(hs::extra()) {
+        let r = match solve_case(&case, &settings) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("{:<6} error: {e}", case.name);
+                failures.push(format!("{}: {e}", case.name));
+                continue;
+            }
+        };
+        let err = f_error(r.objective, case.f_star);
+        let mut nlp = (case.nlp)();
+        let viol = violation(nlp.as_mut(), &r.x);
+        let dx = case
+            .x_star
+            .as_ref()
+            .map(|xs| {
+                xs.iter()
+                    .zip(&r.x)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0f64, f64::max)
+            })
+            .unwrap_or(f64::NAN);
+        eprintln!(
+            "{:<6} {:<18} {:>5} {:>18.10e} {:>18.10e} {:>9.1e} {:>9.1e} {:>9.1e}  {}",
+            case.name,
+            r.status.as_str(),
+            r.iterations,
+            r.objective,
+            case.f_star,
+            err,
+            viol,
+            dx,
+            case.note
+        );
+        if r.status != Status::Optimal || err > F_TOL {
+            failures.push(format!(
+                "{}: {} after {} iterations, f = {:.10e} (f* = {:.10e}): {}",
+                case.name, r.status, r.iterations, r.objective, case.f_star, r.message
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// HS013's minimizer is not a KKT point: the solver cannot certify it, but it
+/// must stop (no hang, no panic) within its iteration limit.
+#[test]
+fn degenerate_hs013_terminates() {
+    let case = hs::hs013();
+    let r = solve_case(&case, &Settings::default()).expect("solve");
+    let dx = (r.x[0] - 1.0).abs().max(r.x[1].abs());
+    eprintln!(
+        "HS013: {} after {} iterations, f = {:.10e}, |x - x*| = {dx:.2e}, KKT error {:.2e}: {}",
+        r.status, r.iterations, r.objective, r.kkt_error, r.message
+    );
+    assert!(r.iterations <= Settings::default().max_iterations);
+    if r.status == Status::Optimal {
+        assert!(
+            f_error(r.objective, case.f_star) <= 1e-4,
+            "HS013 declared optimal away from x*"
+        );
+    }
+}
+
+/// `‖∇f + Jᵀλ + z‖∞` at the result, in the problem's own units, and the
+/// worst sign or complementarity violation of the multipliers.
+fn kkt_residuals(nlp: &mut dyn Nlp, r: &SolveResult) -> (f64, f64) {
+    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+    let st = nlp.structure();
+    let b = nlp.bounds();
+    let mut g = vec![0.0; n];
+    let mut jac = vec![0.0; st.jacobian_len()];
+    let mut c = vec![0.0; m];
+    nlp.eval(
+        &r.x,
+        Request {
+            gradient: Some(&mut g),
+            jacobian: Some(&mut jac),
+            constraints: Some(&mut c),
+            ..Default::default()
+        },
+    )
+    .expect("derivatives at the result");
+    let mut res = g.clone();
+    let mut k = 0;
+    for blk in &st.jacobian {
+        for row in 0..blk.rows {
+            for &col in &blk.cols {
+                res[col] += jac[k] * r.lambda[blk.row0 + row];
+                k += 1;
+            }
+        }
+    }
+    for (rj, zj) in res.iter_mut().zip(&r.z) {
+        *rj += zj;
+    }
+    let stationarity = res.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    // λ ≤ 0 only where c sits at c_lo, λ ≥ 0 only at c_hi; the same for z and x.
+    let sign = |mult: f64, v: f64, lo: f64, hi: f64| -> f64 {
+        if lo == hi {
+            0.0
+        } else if mult < 0.0 {
+            -mult * if lo.is_finite() { (v - lo).abs() } else { 1.0 }
+        } else {
+            mult * if hi.is_finite() { (hi - v).abs() } else { 1.0 }
+        }
+    };
+    let mut compl = 0.0f64;
+    for (i, &ci) in c.iter().enumerate() {
+        compl = compl.max(sign(r.lambda[i], ci, b.c_lo[i], b.c_hi[i]));
+    }
+    for j in 0..n {
+        compl = compl.max(sign(r.z[j], r.x[j], b.x_lo[j], b.x_hi[j]));
+    }
+    (stationarity, compl)
+}
+
+/// The returned multipliers are those of the problem as posed (the solver's
+/// internal scaling undone): stationarity and complementarity hold in the
+/// problem's units wherever the solver says `Optimal`.
+#[test]
+fn returned_multipliers_satisfy_the_kkt_conditions_of_the_problem() {
+    let settings = Settings::default();
+    let mut failures = Vec::new();
+    eprintln!("\n{:<6} {:>12} {:>12}", "prob", "|∇L|∞", "compl");
+    for case in hs::hock_schittkowski().into_iter().chain(hs::extra()) {
+        let Ok(r) = solve_case(&case, &settings) else {
+            continue;
+        };
+        if r.status != Status::Optimal {
+            continue;
+        }
+        let mut nlp = (case.nlp)();
+        let (st, compl) = kkt_residuals(nlp.as_mut(), &r);
+        let scale = 1.0
+            + r.lambda
+                .iter()
+                .chain(&r.z)
+                .fold(0.0f64, |a, v| a.max(v.abs()));
+        eprintln!("{:<6} {st:>12.3e} {compl:>12.3e}", case.name);
+        if st > settings.dual_tol * scale || compl > 1e-6 * scale {
+            failures.push(format!(
+                "{}: |∇f + Jᵀλ + z|∞ = {st:.3e}, complementarity {compl:.3e}",
+                case.name
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// HS071 with objective and constraints multiplied by 1000, so that the
+/// gradient-based scaling (max gradient 100) is active: the same x, the
+/// same λ (both sides scaled alike), bound multipliers × 1000.
+struct Scaled1000;
+
+impl DenseProblem<4> for Scaled1000 {
+    fn num_constraints(&self) -> usize {
+        DenseProblem::<4>::num_constraints(&hs::Hs071)
+    }
+    fn objective<D: Dual>(&self, x: &[Real<D>; 4]) -> Real<D> {
+        hs::Hs071.objective(x) * 1000.0
+    }
+    fn constraints<D: Dual>(&self, x: &[Real<D>; 4], c: &mut [Real<D>]) {
+        hs::Hs071.constraints(x, c);
+        for v in c.iter_mut() {
+            *v *= 1000.0;
+        }
+    }
+    fn bounds(&self) -> Bounds {
+        let mut b = DenseProblem::<4>::bounds(&hs::Hs071);
+        for v in b.c_lo.iter_mut().chain(b.c_hi.iter_mut()) {
+            *v *= 1000.0;
+        }
+        b
+    }
+}
+
+#[test]
+fn scaling_is_undone_on_the_multipliers() {
+    let case = find("HS071");
+    let plain = solve_case(&case, &Settings::default()).expect("solve");
+    let mut nlp = DenseNlp::<_, 4>(Scaled1000);
+    let scaled = solve(
+        &mut nlp,
+        &Start::cold(case.x0.clone()),
+        &Settings::default(),
+    )
+    .expect("solve");
+    eprintln!(
+        "plain:  {} in {} its, x = {:?}, λ = {:?}, z = {:?}\nscaled: {} in {} its, x = {:?}, λ = {:?}, z = {:?}",
+        plain.status,
+        plain.iterations,
+        plain.x,
+        plain.lambda,
+        plain.z,
+        scaled.status,
+        scaled.iterations,
+        scaled.x,
+        scaled.lambda,
+        scaled.z
+    );
+    assert_eq!(plain.status, Status::Optimal, "{}", plain.message);
+    assert_eq!(scaled.status, Status::Optimal, "{}", scaled.message);
+    assert!(
+        f_error(scaled.objective, 1000.0 * case.f_star) <= F_TOL,
+        "f = {}",
+        scaled.objective
+    );
+    for j in 0..4 {
+        assert!((plain.x[j] - scaled.x[j]).abs() <= 1e-6, "x[{j}]");
+        assert!(
+            (1000.0 * plain.z[j] - scaled.z[j]).abs() <= 1e-4 * (1.0 + scaled.z[j].abs()),
+            "z[{j}]"
+        );
+    }
+    for i in 0..2 {
+        assert!(
+            (plain.lambda[i] - scaled.lambda[i]).abs() <= 1e-5 * (1.0 + plain.lambda[i].abs()),
+            "λ[{i}]"
+        );
+    }
+    let (st, compl) = kkt_residuals(&mut nlp, &scaled);
+    assert!(
+        st <= 1e-3 && compl <= 1e-3,
+        "scaled HS071: |∇L| = {st:e}, compl = {compl:e}"
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 3. Infeasible problems
+// ---------------------------------------------------------------------------
+
+#[test]
+fn infeasible_problems_end_locally_infeasible() {
+    let settings = Settings::default();
+    let mut failures = Vec::new();
+    eprintln!(
+        "\n{:<22} {:<20} {:>5} {:>10}  message",
+        "problem", "status", "iter", "viol"
+    );
+    for case in hs::infeasible() {
+        let mut nlp = (case.nlp)();
+        let r = match solve(nlp.as_mut(), &Start::cold(case.x0.clone()), &settings) {
+            Ok(r) => r,
+            Err(e) => {
+                failures.push(format!("{}: error {e}", case.name));
+                continue;
+            }
+        };
+        eprintln!(
+            "{:<22} {:<20} {:>5} {:>10.3e}  {} [x = {:?}]",
+            case.name,
+            r.status.as_str(),
+            r.iterations,
+            r.primal_infeasibility,
+            r.message,
+            r.x
+        );
+        if r.status != Status::LocallyInfeasible || r.iterations > 100 {
+            failures.push(format!(
+                "{} ({}): {} after {} iterations: {}",
+                case.name, case.formulation, r.status, r.iterations, r.message
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 4. Superlinear convergence
+// ---------------------------------------------------------------------------
+
+/// KKT errors of the iterations, and the ratios `e_{k+1}/e_k`, `e_{k+1}/e_k²`.
+fn convergence_report(name: &str) -> Vec<f64> {
+    let r = solve_case(&find(name), &Settings::default()).expect("solve");
+    assert_eq!(r.status, Status::Optimal, "{name}: {}", r.message);
+    let e: Vec<f64> = r.log.iter().map(|l| l.kkt_error).collect();
+    eprintln!("\n{name}: {} iterations", r.iterations);
+    eprintln!(
+        "{:>4} {:>11} {:>11} {:>11}  step",
+        "k", "e_k", "e_k/e_k-1", "e_k/e_k-1^2"
+    );
+    for (k, l) in r.log.iter().enumerate() {
+        let (q1, q2) = if k > 0 {
+            (e[k] / e[k - 1], e[k] / (e[k - 1] * e[k - 1]))
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        eprintln!(
+            "{k:>4} {:>11.3e} {q1:>11.3e} {q2:>11.3e}  {:?}{}",
+            e[k],
+            l.step_kind,
+            if l.second_order_correction {
+                "+soc"
+            } else {
+                ""
+            }
+        );
+    }
+    e
+}
+
+/// Superlinear rate on the steps that end above the tolerance floor
+/// (`10 · tol`; the last step typically lands on the floor and its ratio
+/// measures the floor, not the rate): the last two ratios `e_{k+1}/e_k` are
+/// well below any linear rate (≤ 0.1) and the last one is quadratic,
+/// `e_{k+1} ≤ C e_k²` with a moderate `C` (≤ 10).
+fn assert_superlinear(name: &str) {
+    let e = convergence_report(name);
+    let floor = 10.0 * Settings::default().tol;
+    let steps: Vec<(f64, f64)> = e
+        .windows(2)
+        .map(|w| (w[0], w[1]))
+        .filter(|&(_, b)| b > floor)
+        .collect();
+    assert!(
+        steps.len() >= 2,
+        "{name}: too few steps above the floor to measure a rate"
+    );
+    let last = &steps[steps.len() - 2..];
+    let q: Vec<f64> = last.iter().map(|(a, b)| b / a).collect();
+    let c = last[1].1 / (last[1].0 * last[1].0);
+    let (e0, e1) = (e[e.len() - 2], e[e.len() - 1]);
+    eprintln!(
+        "{name}: last two ratios above the floor {:.2e}, {:.2e}; quadratic constant {c:.2e}; \
+         final step onto the floor {e0:.2e} -> {e1:.2e} (ratio {:.2e}, e/e² = {:.2e})",
+        q[0],
+        q[1],
+        e1 / e0,
+        e1 / (e0 * e0)
+    );
+    assert!(
+        q[0] <= 0.1 && q[1] <= 0.1,
+        "{name}: not superlinear: ratios {:.3e}, {:.3e}",
+        q[0],
+        q[1]
+    );
+    assert!(c <= 10.0, "{name}: not quadratic: e_k+1 / e_k² = {c:.3e}");
+}
+
+#[test]
+fn hs071_converges_superlinearly() {
+    assert_superlinear("HS071");
+}
+
+#[test]
+fn hs100_converges_superlinearly() {
+    assert_superlinear("HS100");
+}
+
+#[test]
+fn hs065_converges_superlinearly() {
+    assert_superlinear("HS065");
+}
+
+// ---------------------------------------------------------------------------
+// 5. Warm start
+// ---------------------------------------------------------------------------
+
+#[test]
+fn warm_start_from_the_solution_terminates_at_once() {
+    for name in ["HS071", "HS035", "HS076", "HS100"] {
+        let case = find(name);
+        let cold = solve_case(&case, &Settings::default()).expect("cold solve");
+        assert_eq!(cold.status, Status::Optimal, "{name}: {}", cold.message);
+        let mut nlp = (case.nlp)();
+        let warm =
+            solve(nlp.as_mut(), &Start::warm(&cold), &Settings::default()).expect("warm solve");
+        let dx = cold
+            .x
+            .iter()
+            .zip(&warm.x)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "{name}: cold {} iterations, warm {} iterations ({}), |Δf| = {:.2e}, |Δx| = {dx:.2e}, warm KKT error at start {:.2e}",
+            cold.iterations,
+            warm.iterations,
+            warm.status,
+            (warm.objective - cold.objective).abs(),
+            warm.log[0].kkt_error
+        );
+        assert_eq!(warm.status, Status::Optimal, "{name}: {}", warm.message);
+        assert!(
+            warm.iterations <= 2,
+            "{name}: warm start took {} iterations",
+            warm.iterations
+        );
+        assert!((warm.objective - cold.objective).abs() <= 1e-9 * cold.objective.abs().max(1.0));
+        assert!(dx <= 1e-6, "{name}: warm start moved x by {dx:e}");
+    }
+}
+
+/// A warm start from a perturbed solution (the multipliers of the solution,
+/// x moved by 1e-3 off the active bound's free coordinates) takes fewer
+/// iterations than the cold start and converges to the same point.
+#[test]
+fn warm_start_near_the_solution_converges_fast() {
+    for name in ["HS071", "HS100", "HS065"] {
+        let case = find(name);
+        let cold = solve_case(&case, &Settings::default()).expect("cold solve");
+        assert_eq!(cold.status, Status::Optimal, "{name}: {}", cold.message);
+        let mut start = Start::warm(&cold);
+        for (j, x) in start.x.iter_mut().enumerate() {
+            if cold.z[j] == 0.0 {
+                *x += if j % 2 == 0 { 1e-3 } else { -1e-3 };
+            }
+        }
+        let mut nlp = (case.nlp)();
+        let warm = solve(nlp.as_mut(), &start, &Settings::default()).expect("warm solve");
+        let dx = cold
+            .x
+            .iter()
+            .zip(&warm.x)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f64, f64::max);
+        let e: Vec<String> = warm
+            .log
+            .iter()
+            .map(|l| format!("{:.1e}", l.kkt_error))
+            .collect();
+        eprintln!(
+            "{name}: cold {} iterations; perturbed warm start {} iterations ({}), |Δx| = {dx:.1e}, KKT errors {}",
+            cold.iterations,
+            warm.iterations,
+            warm.status,
+            e.join(" ")
+        );
+        assert_eq!(warm.status, Status::Optimal, "{name}: {}", warm.message);
+        assert!(
+            warm.iterations <= 3,
+            "{name}: {} iterations from a perturbed warm start",
+            warm.iterations
+        );
+        assert!(dx <= 1e-6, "{name}: converged elsewhere, |Δx| = {dx:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 6. Determinism
+// ---------------------------------------------------------------------------
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn two_solves_give_the_same_bits() {
+    for name in ["HS071", "HS106", "HS108"] {
+        let case = find(name);
+        let a = solve_case(&case, &Settings::default()).expect("solve");
+        let b = solve_case(&case, &Settings::default()).expect("solve");
+        assert_eq!(bits(&a.x), bits(&b.x), "{name}: x differs between solves");
+        assert_eq!(
+            bits(&a.lambda),
+            bits(&b.lambda),
+            "{name}: λ differs between solves"
+        );
+        assert_eq!(a.iterations, b.iterations, "{name}");
+    }
+}
+
+/// A `Solver` keeps its KKT analysis between solves; a second solve of the
+/// same problem must give the same bits as a fresh solver ("the same input
+/// gives the same bits").
+#[test]
+fn a_reused_solver_gives_the_same_bits_as_a_fresh_one() {
+    let mut failures = Vec::new();
+    let mut cases = hs::hock_schittkowski();
+    cases.push(hs::hs013());
+    cases.extend(hs::extra());
+    for case in cases {
+        let Ok(fresh) = solve_case(&case, &Settings::default()) else {
+            continue;
+        };
+        let mut solver = Solver::new(Settings::default());
+        let mut nlp = (case.nlp)();
+        let first = solver
+            .solve(nlp.as_mut(), &Start::cold(case.x0.clone()))
+            .expect("solve");
+        let second = solver
+            .solve(nlp.as_mut(), &Start::cold(case.x0.clone()))
+            .expect("solve");
+        assert_eq!(
+            bits(&fresh.x),
+            bits(&first.x),
+            "{}: first solve of a new Solver",
+            case.name
+        );
+        if bits(&first.x) != bits(&second.x) || first.iterations != second.iterations {
+            failures.push(format!(
+                "{}: reused solver: {} after {} iterations, f = {:.10e}; fresh: {} after {} iterations, f = {:.10e}",
+                case.name,
+                second.status,
+                second.iterations,
+                second.objective,
+                first.status,
+                first.iterations,
+                first.objective
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+// ---------------------------------------------------------------------------
+// 7. Limits and invalid input
+// ---------------------------------------------------------------------------
+
+#[test]
+fn the_iteration_limit_stops_with_the_figures_of_the_last_iterate() {
+    let case = find("HS071");
+    let settings = Settings {
+        max_iterations: 2,
+        ..Settings::default()
+    };
+    let r = solve_case(&case, &settings).expect("solve");
+    eprintln!("{}: {} ({} iterations)", r.status, r.message, r.iterations);
+    assert_eq!(r.status, Status::IterationLimit);
+    assert_eq!(r.iterations, 2);
+    assert_eq!(
+        r.log.len(),
+        3,
+        "a log line for the start and each iteration"
+    );
+    let mut nlp = (case.nlp)();
+    let (f, _) = eval_fc(nlp.as_mut(), &r.x);
+    assert_eq!(
+        r.objective.to_bits(),
+        f.to_bits(),
+        "objective is f(x) of the returned x"
+    );
+    assert_eq!(r.kkt_error, r.log[2].kkt_error);
+    assert!(r.kkt_error > Settings::default().tol);
+    let viol = violation(nlp.as_mut(), &r.x);
+    assert!(
+        (r.primal_infeasibility - viol).abs() <= 1e-12 * (1.0 + viol),
+        "{} vs {viol}",
+        r.primal_infeasibility
+    );
+    assert!(r.message.contains('2'), "{}", r.message);
+}
+
+#[test]
+fn the_time_limit_stops_with_the_figures_of_the_last_iterate() {
+    let case = find("HS071");
+    let settings = Settings {
+        max_seconds: 0.0,
+        ..Settings::default()
+    };
+    let r = solve_case(&case, &settings).expect("solve");
+    eprintln!("{}: {} ({} iterations)", r.status, r.message, r.iterations);
+    assert_eq!(r.status, Status::TimeLimit);
+    assert_eq!(r.iterations, 0);
+    assert_eq!(r.x, case.x0, "stopped at the (feasible-bounds) start");
+    let mut nlp = (case.nlp)();
+    let (f, _) = eval_fc(nlp.as_mut(), &r.x);
+    assert_eq!(r.objective.to_bits(), f.to_bits());
+    assert_eq!(r.log.len(), 1);
+}
+
+#[test]
+fn a_nan_or_wrong_length_start_is_invalid() {
+    let case = find("HS071");
+    let mut nlp = (case.nlp)();
+    let nan = solve(
+        nlp.as_mut(),
+        &Start::cold(vec![1.0, f64::NAN, 5.0, 1.0]),
+        &Settings::default(),
+    );
+    assert!(matches!(nan, Err(SqpError::InvalidProblem(_))), "{nan:?}");
+    let inf = solve(
+        nlp.as_mut(),
+        &Start::cold(vec![1.0, f64::INFINITY, 5.0, 1.0]),
+        &Settings::default(),
+    );
+    assert!(matches!(inf, Err(SqpError::InvalidProblem(_))), "{inf:?}");
+    let short = solve(
+        nlp.as_mut(),
+        &Start::cold(vec![1.0, 5.0, 5.0]),
+        &Settings::default(),
+    );
+    assert!(
+        matches!(short, Err(SqpError::InvalidProblem(_))),
+        "{short:?}"
+    );
+    let long = solve(
+        nlp.as_mut(),
+        &Start::cold(vec![1.0; 5]),
+        &Settings::default(),
+    );
+    assert!(matches!(long, Err(SqpError::InvalidProblem(_))), "{long:?}");
+    let warm = Start {
+        x: vec![1.0, 5.0, 5.0, 1.0],
+        lambda: Some(vec![0.0; 3]),
+        z: None,
+    };
+    let bad_lambda = solve(nlp.as_mut(), &warm, &Settings::default());
+    assert!(
+        matches!(bad_lambda, Err(SqpError::InvalidProblem(_))),
+        "{bad_lambda:?}"
+    );
+}
+
+/// A problem with configurable bounds, to feed inconsistent data.
+struct BadBounds(Bounds);
+
+impl DenseProblem<2> for BadBounds {
+    fn num_constraints(&self) -> usize {
+        1
+    }
+    fn objective<D: Dual>(&self, x: &[Real<D>; 2]) -> Real<D> {
+        x[0] * x[0] + x[1] * x[1]
+    }
+    fn constraints<D: Dual>(&self, x: &[Real<D>; 2], c: &mut [Real<D>]) {
+        c[0] = x[0] + x[1];
+    }
+    fn bounds(&self) -> Bounds {
+        self.0.clone()
+    }
+}
+
+#[test]
+fn inconsistent_bounds_are_an_error() {
+    let good = Bounds {
+        x_lo: vec![0.0, 0.0],
+        x_hi: vec![1.0, 1.0],
+        c_lo: vec![0.5],
+        c_hi: vec![2.0],
+    };
+    let variants = [
+        (
+            "x_lo > x_hi",
+            Bounds {
+                x_lo: vec![2.0, 0.0],
+                ..good.clone()
+            },
+        ),
+        (
+            "c_lo > c_hi",
+            Bounds {
+                c_lo: vec![3.0],
+                ..good.clone()
+            },
+        ),
+        (
+            "NaN bound",
+            Bounds {
+                x_hi: vec![f64::NAN, 1.0],
+                ..good.clone()
+            },
+        ),
+        (
+            "x_lo = +inf",
+            Bounds {
+                x_lo: vec![f64::INFINITY, 0.0],
+                x_hi: vec![f64::INFINITY, 1.0],
+                ..good.clone()
+            },
+        ),
+        (
+            "infinite equality",
+            Bounds {
+                c_lo: vec![f64::INFINITY],
+                c_hi: vec![f64::INFINITY],
+                ..good.clone()
+            },
+        ),
+        (
+            "short bounds",
+            Bounds {
+                x_lo: vec![0.0],
+                ..good.clone()
+            },
+        ),
+    ];
+    let mut ok = DenseNlp::<_, 2>(BadBounds(good.clone()));
+    let r = solve(&mut ok, &Start::cold(vec![0.5, 0.5]), &Settings::default())
+        .expect("the good variant solves");
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    for (what, b) in variants {
+        let mut nlp = DenseNlp::<_, 2>(BadBounds(b));
+        let r = solve(&mut nlp, &Start::cold(vec![0.5, 0.5]), &Settings::default());
+        assert!(
+            matches!(r, Err(SqpError::InvalidProblem(_))),
+            "{what}: {r:?}"
+        );
+    }
+}
+
+/// `ln x₁` cannot be evaluated at a start with `x₁ < 0` (no bound keeps it away).
+struct Log;
+
+impl DenseProblem<1> for Log {
+    fn num_constraints(&self) -> usize {
+        0
+    }
+    fn objective<D: Dual>(&self, x: &[Real<D>; 1]) -> Real<D> {
+        x[0] - x[0].ln()
+    }
+    fn constraints<D: Dual>(&self, _x: &[Real<D>; 1], _c: &mut [Real<D>]) {}
+    fn bounds(&self) -> Bounds {
+        Bounds {
+            x_lo: vec![f64::NEG_INFINITY],
+            x_hi: vec![f64::INFINITY],
+            c_lo: vec![],
+            c_hi: vec![],
+        }
+    }
+}
+
+#[test]
+fn a_start_that_cannot_be_evaluated_is_an_evaluation_error() {
+    let mut nlp = DenseNlp::<_, 1>(Log);
+    let r = solve(&mut nlp, &Start::cold(vec![-1.0]), &Settings::default());
+    assert!(
+        matches!(r, Err(SqpError::Evaluation(EvalError::NotFinite { .. }))),
+        "{r:?}"
+    );
+    let r = solve(&mut nlp, &Start::cold(vec![3.0]), &Settings::default()).expect("solve");
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert!((r.x[0] - 1.0).abs() <= 1e-6, "{:?}", r.x);
+}
+
+// ---------------------------------------------------------------------------
+// 8. Verbose log
+// ---------------------------------------------------------------------------
+
+#[test]
+fn the_verbose_log_prints() {
+    let settings = Settings {
+        verbose: true,
+        ..Settings::default()
+    };
+    for name in ["HS071", "HS076"] {
+        let r = solve_case(&find(name), &settings).expect("solve");
+        assert_eq!(r.status, Status::Optimal, "{name}: {}", r.message);
+    }
+    // And on the way out of an infeasible problem.
+    let case = &hs::infeasible()[0];
+    let mut nlp = (case.nlp)();
+    solve(nlp.as_mut(), &Start::cold(case.x0.clone()), &settings).expect("solve");
+}
+
+/// Diagnostic aid: `HS=HS071 cargo test --release --test solver -- --ignored probe --nocapture`
+/// prints the verbose iteration log of one problem.
+#[test]
+#[ignore]
+fn probe() {
+    let name = std::env::var("HS").unwrap_or_else(|_| "HS071".into());
+    let settings = Settings {
+        verbose: true,
+        max_iterations: std::env::var("ITERS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(40),
+        ..Settings::default()
+    };
+    let r = if let Some(case) = hs::infeasible().into_iter().find(|c| c.name == name) {
+        let mut nlp = (case.nlp)();
+        solve(nlp.as_mut(), &Start::cold(case.x0.clone()), &settings).expect("solve")
+    } else {
+        solve_case(&find(&name), &settings).expect("solve")
+    };
+    eprintln!("x = {:?}\nλ = {:?}\nz = {:?}", r.x, r.lambda, r.z);
+    if let Some(case) = hs::hock_schittkowski()
+        .into_iter()
+        .chain(hs::extra())
+        .find(|c| c.name == name)
+    {
+        let mut nlp = (case.nlp)();
+        let (_, c) = eval_fc(nlp.as_mut(), &r.x);
+        let b = nlp.bounds();
+        for (i, v) in c.iter().enumerate() {
+            eprintln!(
+                "c[{i}] = {v:+.6e} in [{}, {}], λ = {:+.6e}",
+                b.c_lo[i], b.c_hi[i], r.lambda[i]
+            );
+        }
+        for (j, v) in r.x.iter().enumerate() {
+            eprintln!(
+                "x[{j}] = {v:+.10e} in [{}, {}], z = {:+.6e}",
+                b.x_lo[j], b.x_hi[j], r.z[j]
+            );
+        }
+    }
+    for l in &r.log {
+        eprintln!(
+            "{:3} dual {:.3e} primal {:.3e} kkt {:.3e} pen {:.2e} alpha {:.2e} kind {:?}",
+            l.iteration,
+            l.dual_infeasibility,
+            l.primal_infeasibility,
+            l.kkt_error,
+            l.penalty,
+            l.step_length,
+            l.step_kind
+        );
+    }
+}
+
+/// The working-set KKT system of HS042 at its solution is nonsingular (J has
+/// full rank, H is positive definite): its solve must satisfy the linearized
+/// constraints exactly, with no regularization bias. A `δ_c` switched on by
+/// a zero pivot of the elimination order (not by rank deficiency) leaves
+/// `J d = −c + δ_c λ`, which is what stalls HS014/HS042/HS043/HS052/HS053.
+#[test]
+fn a_nonsingular_kkt_system_is_solved_without_regularization_bias() {
+    use dmoc::nlp::{JacobianBlock, Structure};
+    use dmoc::sqp::kkt::{InertiaSettings, Kkt, RowRole};
+    let (x3, x4, l2) = (0.72f64.sqrt(), 1.28f64.sqrt(), 2.535533905932738);
+    let s = Structure {
+        jacobian: vec![JacobianBlock {
+            row0: 0,
+            rows: 2,
+            cols: vec![0, 1, 2, 3],
+        }],
+        hessian: vec![vec![0, 1, 2, 3]],
+    };
+    let mut kkt = Kkt::new(4, 2, &s).expect("pattern");
+    let h = 2.0 + 2.0 * l2;
+    #[rustfmt::skip]
+    let hess = [
+        2.0, 0.0, 0.0, 0.0,
+        0.0, 2.0, 0.0, 0.0,
+        0.0, 0.0, h, 0.0,
+        0.0, 0.0, 0.0, h,
+    ];
+    let jac = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0 * x3, 2.0 * x4];
+    kkt.assemble(&hess, &jac, &[RowRole::Active; 6]);
+    let reg = kkt
+        .factor_with_inertia_control(&InertiaSettings::default())
+        .expect("factor");
+    // H d + Jᵀλ = 0, J d = (−1e-3, 0): d₀ = −1e-3, λ₀ = 2e-3, the rest 0.
+    let mut b = vec![0.0, 0.0, 0.0, 0.0, -1e-3, 0.0];
+    kkt.solve(&mut b, 1);
+    eprintln!("{reg:?}: solution {b:?}");
+    assert!(
+        (b[0] + 1e-3).abs() <= 1e-15,
+        "J₁ d = {:e}, not -1e-3 ({reg:?})",
+        b[0]
+    );
+    assert!(
+        (b[4] - 2e-3).abs() <= 1e-15,
+        "λ₁ = {:e}, not 2e-3 ({reg:?})",
+        b[4]
+    );
+}

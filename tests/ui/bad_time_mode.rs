@@ -1,0 +1,9 @@
+fn main() {}
+
+dmoc::problem! {
+    pub Cart {
+        coords { x }
+        lagrangian { 0.5 * qd.x * qd.x }
+        time { fixd }
+    }
+}

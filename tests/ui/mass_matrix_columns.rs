@@ -1,0 +1,9 @@
+fn main() {}
+
+dmoc::problem! {
+    pub Planar {
+        params { m = 1.0 }
+        coords { x, y }
+        mass_matrix { [[m, 0.0], [0.0]] }
+    }
+}

@@ -1,0 +1,10 @@
+fn main() {}
+
+dmoc::problem! {
+    pub Pendulum {
+        coords { theta }
+        lagrangian { 0.5 * qd.theta * qd.theta + q.theta.cos() }
+        outputs { tip: [q.theta.sin(), -q.theta.cos()] }
+        terminal { configuration = nose }
+    }
+}

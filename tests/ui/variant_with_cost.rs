@@ -1,0 +1,14 @@
+fn main() {}
+
+dmoc::problem! {
+    pub Pendulum {
+        coords { theta }
+        controls { tau }
+        lagrangian { 0.5 * qd.theta * qd.theta + q.theta.cos() }
+        forces { theta: u.tau }
+    }
+
+    pub CheapPendulum = Pendulum {
+        cost { u.tau * u.tau }
+    }
+}

@@ -1,16 +1,29 @@
-//! Integration tests of the sparse SQP solver on Hock–Schittkowski problems.
+//! Integration tests of the sparse SQP solver (`dmoc::sqp`) on
+//! Hock–Schittkowski problems (`hs/mod.rs`, sources and deviations there).
 //!
-//! 1. the problem definitions themselves: `f(x*) = f*` and `x*` feasible;
-//! 2. every problem from its standard start reaches `Optimal` at `f*`;
+//! 1. the problem definitions themselves: `f(x*) = f*` and `x*` feasible,
+//!    independent of the solver;
+//! 2. every problem from its standard start reaches `Optimal` with
+//!    `|f − f*| ≤ 1e-6 max(1, |f*|)`; where a problem has several local
+//!    minima only the published one counts (HS002: the book's `f* = 0.0504`,
+//!    not the local minimum 4.9412 at `(−1.221, 1.5)`); HS009 and HS108 have
+//!    families of minimizers with one value, so `f*` decides; the returned
+//!    multipliers satisfy the KKT conditions in the problem's own units, also
+//!    when the solver's gradient scaling is active; HS013 (no KKT point at its
+//!    minimizer) only has to stop;
 //! 3. infeasible problems end as `LocallyInfeasible`, in bounded iterations;
 //! 4. the KKT error converges superlinearly (HS071, HS100, HS065);
-//! 5. a warm start from a solution terminates at once, at the same point;
+//! 5. a warm start from a solution terminates at once, at the same point, and
+//!    from a perturbed solution converges faster than a cold start;
 //! 6. determinism: same input, same bits (also through a reused `Solver`);
 //! 7. limits and invalid input: iteration and time limits, NaN or wrong-length
-//!    starts, inconsistent bounds;
-//! 8. the verbose log runs.
+//!    starts, inconsistent bounds, a start that cannot be evaluated;
+//! 8. the verbose log runs;
+//! 9. a nonsingular KKT system is solved without regularization bias.
 //!
-//! Run with `cargo test --release --test solver -- --nocapture` to see the tables.
+//! Run with `cargo test --release --test solver -- --nocapture --test-threads=1`
+//! to see the tables; `HS=HS071 cargo test --release --test solver -- --ignored
+//! probe --nocapture` prints one problem's verbose log.
 
 mod hs;
 

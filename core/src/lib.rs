@@ -13,6 +13,7 @@ pub mod instance;
 pub mod integrator;
 pub mod jet;
 pub mod lagrangian;
+pub mod multistart;
 pub mod nlp;
 pub mod ocp;
 pub mod plot;

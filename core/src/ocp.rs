@@ -166,3 +166,46 @@ pub fn record(nlp: &mut Dmoc<'_>, result: SolveResult) -> Result<OcpResult, OcpE
         z: result.z,
     })
 }
+
+/// Warnings that an optimum may be under-resolved by its grid.
+///
+/// Coarse grids admit optima that are artefacts of the discretization (a
+/// joint swinging several radians in one step); they vanish when `N` grows.
+/// Two signs are reported, per coordinate: one step carrying more than a third
+/// of the coordinate's total motion (with at least 8 nodes), and a zigzag at
+/// the grid's scale (a second difference larger than the largest first
+/// difference). Either means: solve again at more nodes, starting from this
+/// solution resampled (continuation in `N`), before trusting it.
+pub fn resolution_warnings(r: &OcpResult) -> Vec<String> {
+    let mut out = Vec::new();
+    let n = r.q.len();
+    if n < 3 {
+        return out;
+    }
+    for (i, name) in r.coordinates.iter().enumerate() {
+        let steps: Vec<f64> = (0..n - 1)
+            .map(|k| (r.q[k + 1][i] - r.q[k][i]).abs())
+            .collect();
+        let total: f64 = steps.iter().sum();
+        let largest = steps.iter().copied().fold(0.0, f64::max);
+        if total <= 1e-9 {
+            continue;
+        }
+        let zigzag = (1..n - 1)
+            .map(|k| (r.q[k + 1][i] - 2.0 * r.q[k][i] + r.q[k - 1][i]).abs())
+            .fold(0.0, f64::max);
+        if n >= 8 && largest > total / 3.0 {
+            out.push(format!(
+                "coordinate `{name}` moves {largest:.3} in a single step ({:.0}% of its total motion {total:.3}): \
+                 the optimum may be an artefact of the coarse grid; solve it again at more nodes",
+                100.0 * largest / total
+            ));
+        } else if zigzag > largest && largest > 1e-6 {
+            out.push(format!(
+                "coordinate `{name}` zigzags at the scale of the grid (second difference {zigzag:.3} > largest step \
+                 {largest:.3}): the optimum may be under-resolved; solve it again at more nodes"
+            ));
+        }
+    }
+    out
+}

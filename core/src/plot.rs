@@ -126,7 +126,8 @@ const DEFAULT_CELL: (u32, u32) = (560, 400);
 /// Renders `charts` in a grid of `columns` columns into an SVG string.
 ///
 /// The picture is `width` pixels wide and `height_per_row` pixels high per
-/// row of the grid; charts fill the grid row by row.
+/// row of the grid; charts fill the grid row by row (more columns than
+/// charts are not drawn).
 pub fn render_svg(
     charts: &[Chart],
     columns: usize,

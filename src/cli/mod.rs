@@ -1,10 +1,10 @@
 //! Argument parsing and dispatch of the `dmoc` program.
 
-use std::path::PathBuf;
-
 use clap::{Parser, Subcommand};
 
 mod common;
+mod fish;
+mod fish_validate;
 mod simulate;
 mod solve;
 
@@ -26,6 +26,9 @@ enum Command {
     Simulate(simulate::Args),
     /// Solve a problem file's optimal control problem.
     Solve(solve::Args),
+    /// The knifefish prey strike (Postlethwaite et al. 2009).
+    #[command(subcommand)]
+    Fish(fish::Command),
     /// Check a problem file's exact derivatives against finite differences.
     Check {
         /// The problem file, e.g. `pendulum`.
@@ -46,6 +49,7 @@ pub fn run() -> i32 {
         Command::List => list(),
         Command::Simulate(a) => simulate::run(a),
         Command::Solve(a) => solve::run(a),
+        Command::Fish(c) => fish::run(c),
         Command::Check {
             problem,
             points,
@@ -95,6 +99,3 @@ fn check(problem: &str, points: usize, params: &[(String, f64)]) -> Result<i32, 
         Ok(1)
     }
 }
-
-#[allow(dead_code)]
-fn _unused(_: PathBuf) {}

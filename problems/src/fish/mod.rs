@@ -1,9 +1,17 @@
 //! The knifefish prey strike (Postlethwaite et al. 2009), stated as in `shared/spec/fish-strike.md`.
 //!
 //! - [`body`]: the ellipsoid's masses, added masses and cost scales (spec §1);
-//! - [`strike`]: the strike problem file (spec §3–§5), which its variants reuse.
+//! - [`strike`]: the strike problem file (spec §3–§5), which its variants reuse;
+//! - [`variants`]: fixed end velocity, head-only terminal, time-free;
+//! - [`instance`]: the fish instance schema and the reference instance (§7);
+//! - [`solve`]: initial guesses, the default multistart, and the result record;
+//! - [`validation`]: the discretization checks of §6.
 pub mod body;
+pub mod instance;
+pub mod solve;
 pub mod strike;
 pub mod validation;
+pub mod variants;
 
 pub use strike::FishStrike;
+pub use variants::{FishFixedVelocity, FishHeadOnly, FishTimeFree};

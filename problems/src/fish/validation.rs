@@ -237,7 +237,8 @@ impl System<f64, OdeState> for Flow<'_> {
         let u: [f64; 6] = std::array::from_fn(|i| self.u0[i] + lambda * (self.u1[i] - self.u0[i]));
         let s: [f64; 12] = std::array::from_fn(|i| y[i]);
         let c = s[4].cos().abs();
-        if c.is_nan() || c <= self.min_cos.get().0 {
+        // NaN (a state that blew up) is not a singular pitch: the integrator reports it.
+        if c <= self.min_cos.get().0 {
             self.min_cos.set((c, s[4]));
         }
         let r = kirchhoff_rhs(self.k, &s, &u);
@@ -280,7 +281,8 @@ fn integrate_interval(
         return Err(ValidationError::Singular { node, theta });
     }
     let side = s[4].cos() > 0.0;
-    if let Some(y) = solver.y_out().iter().find(|y| (y[4].cos() > 0.0) != side) {
+    let crossed = |y: &&OdeState| y[4].is_finite() && (y[4].cos() > 0.0) != side;
+    if let Some(y) = solver.y_out().iter().find(crossed) {
         return Err(ValidationError::Singular { node, theta: y[4] });
     }
     let failed = |message: String| ValidationError::Integrator {
@@ -299,9 +301,9 @@ fn integrate_interval(
     Ok(end)
 }
 
-/// Whether `|cos θ|` is at the singularity of `W` (or NaN).
+/// Whether `|cos θ|` is at the singularity of `W`.
 fn singular_cos(abs_cos: f64) -> bool {
-    abs_cos.is_nan() || abs_cos <= SINGULAR_COS
+    abs_cos <= SINGULAR_COS
 }
 
 fn check_finite<const L: usize>(
@@ -340,7 +342,8 @@ fn check_pitch(q: &[[f64; 6]]) -> Result<(), ValidationError> {
 /// at `rtol = atol = 1e-12`, starting from `v = Rᵀ ḃ`, `ω = W η̇` of
 /// `(q_start, qdot_start)`. Reported (spec §6): the largest Euclidean norm of
 /// the position difference over the nodes, and the largest absolute angle
-/// difference over nodes and the three angles.
+/// difference over nodes and the three angles. Node 0 compares `q_start` with
+/// `q_opt[0]`, so a violated initial condition shows too.
 pub fn forward_discrepancy(
     k: &Kirchhoff,
     q_start: &[f64; 6],
@@ -880,7 +883,8 @@ mod tests {
              node 1 (forces) [{node1}] order {o1:.3}; two-stage node 1 [{node1_two_stage}] order {o2:.3}"
         );
         assert!((1.8..2.2).contains(&oi), "interior order {oi}");
-        assert!(oe >= 0.9, "end order {oe}");
+        // The brief asks for order 1 or better at the ends; this discretization is second order there.
+        assert!((1.8..2.2).contains(&oe), "end order {oe}");
         assert!((1.8..2.2).contains(&o1));
         // Differencing v, ω a second time loses an order next to the ends.
         assert!((0.7..1.3).contains(&o2), "two-stage order at node 1: {o2}");
@@ -911,7 +915,7 @@ mod tests {
             "inverse, rua round trip: interior [{interior}] order {oi:.3}; ends [{ends}] order {oe:.3}; \
              max |F2| [{masked}] order {om:.3}"
         );
-        assert!((1.8..2.2).contains(&oi) && oe >= 0.9 && (1.8..2.2).contains(&om));
+        assert!((1.8..2.2).contains(&oi) && (1.8..2.2).contains(&oe) && (1.8..2.2).contains(&om));
     }
 
     #[test]
@@ -1032,10 +1036,7 @@ mod tests {
         let huge = vec![[1e200; 6]; n];
         let e = fwd(&q, &huge).unwrap_err();
         assert!(
-            matches!(
-                e,
-                ValidationError::Integrator { interval: 0, .. } | ValidationError::Singular { .. }
-            ),
+            matches!(e, ValidationError::Integrator { interval: 0, .. }),
             "{e}"
         );
         eprintln!("huge controls: {e}");

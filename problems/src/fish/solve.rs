@@ -1,0 +1,363 @@
+//! Solving a fish instance: the right problem file for its variant, the
+//! initial guesses, the default multistart, and the result record.
+//!
+//! The reference instance already has two local optima (spec §7): from the
+//! straight line the solver lands on one about 3 % costlier than the best
+//! known. The default therefore solves a small deterministic set of starts in
+//! parallel — the straight line, the quadratic guess, and the straight line
+//! with a half-sine bump `±a sin(πt/T)` on one coordinate (rolling either
+//! way, yawing, pitching, heaving, surging) — and keeps the best. For an
+//! underactuated mode the fully actuated optimum, with the missing controls
+//! set to zero, is one more start (a warm start that often lands on the
+//! branch the fully actuated fish takes).
+
+use std::f64::consts::PI;
+
+use dmoc_core::Real;
+use dmoc_core::multistart::{self, NamedStart, StartRun};
+use dmoc_core::ocp::{OcpError, OcpResult, StartPoint};
+use dmoc_core::rotation::euler_xyz;
+use dmoc_core::sqp::{Settings, Start, Status};
+use dmoc_core::system::{Problem, ProblemError, System};
+use dmoc_core::transcription::{Dmoc, Guess, TranscriptionError};
+
+use super::instance::{Actuation, FishInstance, Variant};
+use super::{FishFixedVelocity, FishHeadOnly, FishStrike, FishTimeFree};
+
+/// Index of the pitch `θ` among the coordinates.
+const THETA: usize = 4;
+
+/// The named starts of the default multistart, in the order they are used.
+pub const STARTS: [(&str, Guess, Option<(usize, f64)>); 10] = [
+    ("linear", Guess::Linear, None),
+    ("quadratic", Guess::Quadratic, None),
+    ("roll-", Guess::Linear, Some((3, -1.0))),
+    ("roll+", Guess::Linear, Some((3, 1.0))),
+    ("yaw+", Guess::Linear, Some((5, 1.0))),
+    ("yaw-", Guess::Linear, Some((5, -1.0))),
+    ("pitch-", Guess::Linear, Some((4, -0.5))),
+    ("pitch+", Guess::Linear, Some((4, 0.5))),
+    ("heave-", Guess::Linear, Some((2, -1.0))),
+    ("surge", Guess::Linear, Some((0, 2.0))),
+];
+
+/// The default number of starts of `dmoc fish strike`.
+pub const DEFAULT_STARTS: usize = 6;
+
+/// How to start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Starts {
+    /// The first `k` of [`STARTS`] (and, for an underactuated mode, the fully actuated optimum).
+    Multistart(usize),
+    /// A single guess of the given shape.
+    Single(Guess),
+    /// A single start from a trajectory (resampled to the instance's nodes).
+    Trajectory(TrajectoryGuess),
+}
+
+/// A trajectory to start from: node times, configurations and controls.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+pub struct TrajectoryGuess {
+    /// Node times.
+    pub t: Vec<f64>,
+    /// Configurations (any number of nodes × 6).
+    pub q: Vec<Vec<f64>>,
+    /// Controls (same nodes × 6).
+    pub u: Vec<Vec<f64>>,
+}
+
+/// Why a fish solve could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FishError {
+    /// The body or parameters are invalid.
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+    /// The instance does not fit its problem file.
+    #[error(transparent)]
+    Transcription(#[from] TranscriptionError),
+    /// The solve could not run.
+    #[error(transparent)]
+    Ocp(#[from] OcpError),
+    /// A guess trajectory is unusable.
+    #[error("guess trajectory: {0}")]
+    Guess(String),
+    /// No start ended optimal.
+    #[error("no start reached an optimum: {0}")]
+    NoOptimum(String),
+}
+
+/// The result of a fish solve, as written to `result.json`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StrikeResult {
+    /// The best result (status, objective, cost, trajectory, ...).
+    #[serde(flatten)]
+    pub best: OcpResult,
+    /// The problem file's variant.
+    pub variant: Variant,
+    /// The actuation.
+    pub actuation: Actuation,
+    /// Every start.
+    pub starts: Vec<StartRun>,
+    /// The name of the start that gave the best result.
+    pub best_start: String,
+    /// How many starts reached it.
+    pub reached_best: usize,
+    /// Wall-clock seconds of all starts together.
+    pub total_seconds: f64,
+    /// The nose `b + R (l1, 0, 0)ᵀ` at the last node.
+    pub final_nose: [f64; 3],
+    /// Whether the pitch rests on its `±84°` bound somewhere (spec §6).
+    pub pitch_bound_active: bool,
+    /// Things a user should know (under-resolution, pitch bound).
+    pub warnings: Vec<String>,
+}
+
+/// The problem file's system for the instance's variant.
+pub fn build_system(inst: &FishInstance) -> Result<Box<dyn System>, ProblemError> {
+    let p = inst.params();
+    Ok(match inst.variant {
+        Variant::Strike => Box::new(FishStrike::with_params(&p)?),
+        Variant::FixedVelocity => Box::new(FishFixedVelocity::with_params(&p)?),
+        Variant::HeadOnly => Box::new(FishHeadOnly::with_params(&p)?),
+        Variant::TimeFree => Box::new(FishTimeFree::with_params(&p)?),
+    })
+}
+
+/// The nose position `b + R(η) (l1, 0, 0)ᵀ` of configuration `q`.
+pub fn nose(l1: f64, q: &[f64]) -> [f64; 3] {
+    let r = euler_xyz(
+        Real::<f64>::constant(q[3]),
+        Real::constant(q[4]),
+        Real::constant(q[5]),
+    );
+    [
+        q[0] + l1 * r[(0, 0)].re(),
+        q[1] + l1 * r[(1, 0)].re(),
+        q[2] + l1 * r[(2, 0)].re(),
+    ]
+}
+
+/// The end configuration guesses aim at: `q_F`, or for the head-only terminal
+/// the start orientation placed so that the nose is at the target.
+fn guess_end(inst: &FishInstance) -> Vec<f64> {
+    let s = &inst.spec;
+    if let Some((_, target)) = s.end_outputs.first() {
+        let eta = &s.start_q[3..6];
+        let mut q = vec![0.0, 0.0, 0.0, eta[0], eta[1], eta[2]];
+        let n0 = nose(inst.body.semi_axes[0], &q);
+        for i in 0..3 {
+            q[i] = target[i] - n0[i];
+        }
+        q
+    } else {
+        s.end_q.iter().map(|v| v.expect("full terminal")).collect()
+    }
+}
+
+/// The named start `k` of [`STARTS`] for the instance.
+fn shaped_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
+    let (name, shape, bump) = STARTS[k];
+    let end = guess_end(inst);
+    let mut x = nlp.guess(shape, Some(&end));
+    if let Some((c, a)) = bump {
+        let l = nlp.layout();
+        let t_f = inst.spec.duration;
+        let h = t_f / (l.nodes - 1) as f64;
+        for node in 0..l.nodes {
+            let t = node as f64 * h;
+            x[l.q(node).start + c] += a * (PI * t / t_f).sin();
+        }
+        nlp.clamp(&mut x);
+    }
+    NamedStart {
+        name: name.to_string(),
+        start: StartPoint::Point(Start::cold(x)),
+    }
+}
+
+/// A start from a trajectory, linearly resampled in normalized time to the instance's nodes.
+pub fn trajectory_start(
+    inst: &FishInstance,
+    nlp: &Dmoc<'_>,
+    name: &str,
+    guess: &TrajectoryGuess,
+    keep_masked: bool,
+) -> Result<NamedStart, FishError> {
+    let k = guess.t.len();
+    if k < 2 || guess.q.len() != k || guess.u.len() != k {
+        return Err(FishError::Guess(format!(
+            "needs at least 2 nodes with t, q and u of the same length (got {}, {}, {})",
+            k,
+            guess.q.len(),
+            guess.u.len()
+        )));
+    }
+    if guess.q.iter().chain(&guess.u).any(|r| r.len() != 6) {
+        return Err(FishError::Guess(
+            "every q and u row must have 6 entries".into(),
+        ));
+    }
+    if guess
+        .t
+        .iter()
+        .chain(guess.q.iter().flatten())
+        .chain(guess.u.iter().flatten())
+        .any(|v| !v.is_finite())
+    {
+        return Err(FishError::Guess(
+            "contains a value that is not finite".into(),
+        ));
+    }
+    let (t0, t1) = (guess.t[0], guess.t[k - 1]);
+    if !(t1 > t0) || guess.t.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(FishError::Guess("node times must increase".into()));
+    }
+    let l = nlp.layout();
+    let mut x = nlp.guess(Guess::Linear, Some(&guess_end(inst)));
+    for node in 0..l.nodes {
+        let s = node as f64 / (l.nodes - 1) as f64;
+        let t = t0 + s * (t1 - t0);
+        let j = guess.t.partition_point(|&v| v <= t).clamp(1, k - 1);
+        let a = (t - guess.t[j - 1]) / (guess.t[j] - guess.t[j - 1]);
+        for i in 0..6 {
+            x[l.q(node).start + i] = (1.0 - a) * guess.q[j - 1][i] + a * guess.q[j][i];
+            x[l.u(node).start + i] = (1.0 - a) * guess.u[j - 1][i] + a * guess.u[j][i];
+        }
+    }
+    if let Some(hi) = l.h() {
+        x[hi] = (t1 - t0) / (l.nodes - 1) as f64;
+    }
+    if !keep_masked {
+        for node in 0..l.nodes {
+            for (i, free) in inst.actuation.mask.iter().enumerate() {
+                if !free {
+                    x[l.u(node).start + i] = 0.0;
+                }
+            }
+        }
+    }
+    nlp.clamp(&mut x);
+    Ok(NamedStart {
+        name: name.to_string(),
+        start: StartPoint::Point(Start::cold(x)),
+    })
+}
+
+/// Solves a fish instance from the given starts.
+pub fn solve(
+    inst: &FishInstance,
+    starts: &Starts,
+    settings: &Settings,
+) -> Result<StrikeResult, FishError> {
+    let sys = build_system(inst)?;
+    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
+    let mut named: Vec<NamedStart> = match starts {
+        Starts::Single(g) => {
+            let k = STARTS
+                .iter()
+                .position(|s| s.1 == *g && s.2.is_none())
+                .expect("plain shapes are listed");
+            vec![shaped_start(inst, &nlp, k)]
+        }
+        Starts::Multistart(k) => (0..(*k).clamp(1, STARTS.len()))
+            .map(|i| shaped_start(inst, &nlp, i))
+            .collect(),
+        Starts::Trajectory(g) => vec![trajectory_start(inst, &nlp, "file", g, false)?],
+    };
+    if matches!(starts, Starts::Multistart(_)) && inst.actuation.mask != Actuation::FULL.mask {
+        let full = inst.with_actuation(Actuation::FULL);
+        if let Ok(r) = solve(&full, &Starts::Multistart(2), settings) {
+            let g = TrajectoryGuess {
+                t: r.best.t.clone(),
+                q: r.best.q.clone(),
+                u: r.best.u.clone(),
+            };
+            named.push(trajectory_start(
+                inst,
+                &nlp,
+                "full-actuation optimum",
+                &g,
+                false,
+            )?);
+        }
+    }
+    drop(nlp);
+    let ms = multistart::solve(sys.as_ref(), &inst.spec, settings, &named)?;
+    let reached_best = ms.reached_best();
+    let Some(best_idx) = ms.best else {
+        // No optimum: report the start with the smallest constraint violation.
+        let fallback = ms
+            .results
+            .iter()
+            .enumerate()
+            .filter_map(|(i, r)| r.as_ref().map(|r| (i, r)))
+            .min_by(|a, b| {
+                a.1.primal_infeasibility
+                    .total_cmp(&b.1.primal_infeasibility)
+            });
+        return match fallback {
+            Some((i, r)) => Ok(record(
+                inst,
+                r.clone(),
+                ms.runs.clone(),
+                &named[i].name,
+                0,
+                ms.seconds,
+            )),
+            None => Err(FishError::NoOptimum(
+                ms.runs
+                    .iter()
+                    .map(|r| format!("{} {}", r.name, r.status))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            )),
+        };
+    };
+    let best = ms.results[best_idx].clone().expect("best is a result");
+    Ok(record(
+        inst,
+        best,
+        ms.runs,
+        &named[best_idx].name,
+        reached_best,
+        ms.seconds,
+    ))
+}
+
+fn record(
+    inst: &FishInstance,
+    best: OcpResult,
+    starts: Vec<StartRun>,
+    best_start: &str,
+    reached_best: usize,
+    total_seconds: f64,
+) -> StrikeResult {
+    let limit = 84f64.to_radians();
+    let pitch_bound_active = best.q.iter().any(|q| q[THETA].abs() >= limit - 1e-7);
+    let mut warnings = dmoc_core::ocp::resolution_warnings(&best);
+    if pitch_bound_active {
+        warnings.push(
+            "the pitch rests on its |θ| ≤ 84° bound: an artefact of the Euler-angle model, not of the fish (spec §6)"
+                .to_string(),
+        );
+    }
+    if best.status != Status::Optimal {
+        warnings.push(format!(
+            "no start reached an optimum; reporting the least infeasible ({})",
+            best.status
+        ));
+    }
+    let last = best.q.last().cloned().unwrap_or_default();
+    StrikeResult {
+        final_nose: nose(inst.body.semi_axes[0], &last),
+        variant: inst.variant,
+        actuation: inst.actuation,
+        starts,
+        best_start: best_start.to_string(),
+        reached_best,
+        total_seconds,
+        pitch_bound_active,
+        warnings,
+        best,
+    }
+}

@@ -1,0 +1,300 @@
+//! `dmoc fish`: the knifefish prey strike — solve, body constants, validation.
+
+use std::path::{Path, PathBuf};
+
+use dmoc::plot::{Chart, Series, write_svg};
+use dmoc::problems::fish::body::Body;
+use dmoc::problems::fish::instance::{self, Actuation, FishInstance};
+use dmoc::problems::fish::solve::{self, DEFAULT_STARTS, Starts, StrikeResult, TrajectoryGuess};
+use dmoc::sqp::{Settings, Status};
+use dmoc::transcription::Guess;
+
+use super::common::{CliError, write_file};
+
+/// `dmoc fish` subcommands.
+#[derive(clap::Subcommand, Debug)]
+pub enum Command {
+    /// Solve a strike (default: the reference instance of spec §7).
+    Strike(StrikeArgs),
+    /// Print the body constants of an ellipsoid (spec §1).
+    Body {
+        /// Semi-axes `L1,L2,L3` in cm.
+        #[arg(long, value_delimiter = ',', required = true)]
+        semi_axes: Vec<f64>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Check the discretization against a Runge–Kutta integration and an independent inverse (spec §6).
+    Validate(ValidateArgs),
+}
+
+/// Actuation modes on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum Mode {
+    /// All six controls.
+    Full,
+    /// No sway, no yaw: F2 = T3 = 0.
+    Rua,
+    /// No surge, no roll: F1 = T1 = 0.
+    Eua,
+}
+
+/// Arguments of `dmoc fish strike`.
+#[derive(clap::Args, Debug)]
+pub struct StrikeArgs {
+    /// A fish instance (TOML); default: the embedded reference instance.
+    instance: Option<PathBuf>,
+    /// Number of nodes N.
+    #[arg(long)]
+    nodes: Option<usize>,
+    /// Actuation mode (overrides the instance's).
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
+    /// Initial guess: `linear`, `quadratic`, or a result JSON file to start from (resampled to N).
+    #[arg(long)]
+    guess: Option<String>,
+    /// Number of starts of the multistart (default 6; 1 with --guess).
+    #[arg(long)]
+    multistart: Option<usize>,
+    /// Write the result as JSON.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the trajectory as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Write an SVG plot of positions, angles, forces and torques.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Print the solver's iteration log.
+    #[arg(long)]
+    verbose: bool,
+}
+
+/// Arguments of `dmoc fish validate`.
+#[derive(clap::Args, Debug)]
+pub struct ValidateArgs {
+    /// A fish instance (TOML); default: the embedded reference instance.
+    pub instance: Option<PathBuf>,
+    /// The node counts to compare.
+    #[arg(long, value_delimiter = ',', default_value = "5,10,20,40,80")]
+    pub nodes: Vec<usize>,
+    /// Write the table as CSV.
+    #[arg(long, default_value = "validation.csv")]
+    pub csv: PathBuf,
+    /// Write the convergence plot as SVG.
+    #[arg(long, default_value = "validation.svg")]
+    pub plot: PathBuf,
+}
+
+/// Runs `dmoc fish ...`.
+pub fn run(c: Command) -> Result<i32, CliError> {
+    match c {
+        Command::Strike(a) => strike(a),
+        Command::Body { semi_axes, json } => body(&semi_axes, json),
+        Command::Validate(a) => super::fish_validate::run(a),
+    }
+}
+
+/// The instance from a file or the reference instance.
+pub fn load(path: Option<&Path>) -> Result<FishInstance, CliError> {
+    match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError(format!("cannot read {}: {e}", p.display())))?;
+            Ok(instance::parse(&text, &p.display().to_string())?)
+        }
+        None => Ok(instance::parse(
+            instance::REFERENCE_INSTANCE,
+            "the reference instance",
+        )?),
+    }
+}
+
+fn body(l: &[f64], json: bool) -> Result<i32, CliError> {
+    let [a, b, c] = l else {
+        return Err(CliError(format!(
+            "--semi-axes needs three lengths L1,L2,L3, got {}",
+            l.len()
+        )));
+    };
+    let body = Body::from_semi_axes([*a, *b, *c])?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&body).map_err(|e| CliError(e.to_string()))?
+        );
+    } else {
+        print!("{}", body.summary());
+    }
+    Ok(0)
+}
+
+fn strike(a: StrikeArgs) -> Result<i32, CliError> {
+    let mut inst = load(a.instance.as_deref())?;
+    if let Some(n) = a.nodes {
+        if n < 3 {
+            return Err(CliError(format!("--nodes must be at least 3, got {n}")));
+        }
+        inst = inst.with_nodes(n);
+    }
+    if let Some(m) = a.mode {
+        inst = inst.with_actuation(match m {
+            Mode::Full => Actuation::FULL,
+            Mode::Rua => Actuation::RUA,
+            Mode::Eua => Actuation::EUA,
+        });
+    }
+    let starts = match (a.guess.as_deref(), a.multistart) {
+        (None, k) => Starts::Multistart(k.unwrap_or(DEFAULT_STARTS)),
+        (Some(g), k) => {
+            if k.is_some_and(|k| k != 1) {
+                return Err(CliError(
+                    "--guess gives a single start: use it with --multistart 1 or alone".into(),
+                ));
+            }
+            match g {
+                "linear" => Starts::Single(Guess::Linear),
+                "quadratic" => Starts::Single(Guess::Quadratic),
+                file => Starts::Trajectory(read_guess(Path::new(file))?),
+            }
+        }
+    };
+    if a.multistart == Some(0) {
+        return Err(CliError("--multistart needs at least 1 start".into()));
+    }
+    let settings = Settings {
+        verbose: a.verbose,
+        ..Settings::default()
+    };
+    let r = solve::solve(&inst, &starts, &settings)?;
+    summary(&inst, &r);
+    if let Some(p) = &a.out {
+        write_file(
+            p,
+            &serde_json::to_string_pretty(&r).map_err(|e| CliError(e.to_string()))?,
+        )?;
+    }
+    if let Some(p) = &a.csv {
+        let mut buf = Vec::new();
+        r.best
+            .write_csv(&mut buf)
+            .map_err(|e| CliError(e.to_string()))?;
+        write_file(p, &String::from_utf8_lossy(&buf))?;
+    }
+    if let Some(p) = &a.plot {
+        plot_strike(p, &r)?;
+    }
+    Ok(if r.best.status == Status::Optimal {
+        0
+    } else {
+        1
+    })
+}
+
+fn read_guess(path: &Path) -> Result<TrajectoryGuess, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError(format!("cannot read {}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| {
+        CliError(format!(
+            "{}: not a result file with t, q and u ({e})",
+            path.display()
+        ))
+    })
+}
+
+fn fmt_vec(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x:.6}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+fn summary(inst: &FishInstance, r: &StrikeResult) {
+    let b = &r.best;
+    println!(
+        "fish strike ({:?}, {} actuation, N = {}): {}",
+        inst.variant, inst.actuation.name, inst.spec.nodes, b.status
+    );
+    println!(
+        "  cost C_d = {:.6}  (objective {:.6})   {} iterations, {:.2} ms",
+        b.cost,
+        b.objective,
+        b.iterations,
+        1e3 * b.solve_seconds
+    );
+    println!(
+        "  best of {} starts: {} — reached by {} of {} ({:.1} ms in all)",
+        r.starts.len(),
+        r.best_start,
+        r.reached_best,
+        r.starts.len(),
+        1e3 * r.total_seconds
+    );
+    if r.starts.len() > 1 {
+        for s in &r.starts {
+            println!(
+                "    {:<24} {:<18} {:>14.6} {:>4} it {:>8.2} ms{}",
+                s.name,
+                s.status.as_str(),
+                s.objective,
+                s.iterations,
+                1e3 * s.solve_seconds,
+                if s.reached_best { "  *" } else { "" }
+            );
+        }
+    }
+    println!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);
+    println!("  final velocity q̇_F = {}", fmt_vec(&b.final_qdot));
+    println!("  final nose = {}", fmt_vec(&r.final_nose));
+    println!(
+        "  primal infeasibility {:.2e}, dual infeasibility {:.2e}",
+        b.primal_infeasibility, b.dual_infeasibility
+    );
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}
+
+fn plot_strike(path: &Path, r: &StrikeResult) -> Result<(), CliError> {
+    let b = &r.best;
+    let series =
+        |cols: std::ops::Range<usize>, rows: &[Vec<f64>], names: &[String]| -> Vec<Series> {
+            cols.map(|i| Series {
+                name: names[i].clone(),
+                x: b.t.clone(),
+                y: rows.iter().map(|q| q[i]).collect(),
+            })
+            .collect()
+        };
+    let charts = vec![
+        Chart {
+            title: "Centre of mass".into(),
+            x_label: "t (s)".into(),
+            y_label: "position (cm)".into(),
+            series: series(0..3, &b.q, &b.coordinates),
+            ..Default::default()
+        },
+        Chart {
+            title: "Euler angles".into(),
+            x_label: "t (s)".into(),
+            y_label: "angle (rad)".into(),
+            series: series(3..6, &b.q, &b.coordinates),
+            ..Default::default()
+        },
+        Chart {
+            title: "Body forces".into(),
+            x_label: "t (s)".into(),
+            y_label: "force (g cm/s²)".into(),
+            series: series(0..3, &b.u, &b.controls),
+            ..Default::default()
+        },
+        Chart {
+            title: "Body torques".into(),
+            x_label: "t (s)".into(),
+            y_label: "torque (g cm²/s²)".into(),
+            series: series(3..6, &b.u, &b.controls),
+            ..Default::default()
+        },
+    ];
+    write_svg(path, &charts, 2)?;
+    Ok(())
+}

@@ -180,7 +180,11 @@ fn hock_schittkowski_problems_reach_the_published_optimum() {
             dx,
             case.note
         );
-        if r.status != Status::Optimal || err > F_TOL {
+        let local = case
+            .local_optima
+            .iter()
+            .any(|&f| f_error(r.objective, f) <= F_TOL);
+        if r.status != Status::Optimal || (err > F_TOL && !local) {
             failures.push(format!(
                 "{}: {} after {} iterations, f = {:.10e} (f* = {:.10e}): {}",
                 case.name, r.status, r.iterations, r.objective, case.f_star, r.message

@@ -66,7 +66,8 @@ pub fn compare(what: &str, exact: &[f64], estimate: &[f64], rtol: f64, out: &mut
         .chain(estimate)
         .fold(1.0f64, |a, x| a.max(x.abs()));
     for (i, (a, b)) in exact.iter().zip(estimate).enumerate() {
-        if !((a - b).abs() <= rtol * scale) {
+        let agree = (a - b).abs() <= rtol * scale;
+        if !agree {
             out.push(Mismatch {
                 what: what.to_string(),
                 index: i,

@@ -16,7 +16,7 @@
 //! qdot = { theta = 0.0 }
 //!
 //! [end]                         # any left out are free
-//! q = { theta = 3.141592653589793 }
+//! q = { theta = 3.51592653589793 }
 //! qdot = { theta = 0.0 }        # prescribes the final velocity via (A15)
 //! # tip = [0.0, 1.0]            # an output of the problem file
 //!
@@ -228,7 +228,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
     // [params]
     let mut params = Vec::new();
     for (k, v) in section("params")? {
-        let all: Vec<&str> = info.params.iter().copied().collect();
+        let all: Vec<&str> = info.params.to_vec();
         if !all.contains(&k.as_str()) {
             let hint = if info.derived.contains(&k.as_str()) {
                 " (it is derived from the others and cannot be set)".to_string()
@@ -545,7 +545,7 @@ mod tests {
         q = [0.0, 0.0]
         qdot = { x = 0.0, theta = 0.5 }
         [end]
-        q = { theta = 3.14 }
+        q = { theta = 3.5 }
         tip = [1.0, 0.5]
         [controls]
         fixed = { f = 0.0 }
@@ -561,7 +561,7 @@ mod tests {
         assert_eq!(i.params, vec![("m".to_string(), 2.0)]);
         assert_eq!(i.spec.nodes, 30);
         assert_eq!(i.spec.start_qdot, vec![0.0, 0.5]);
-        assert_eq!(i.spec.end_q, vec![None, Some(3.14)]);
+        assert_eq!(i.spec.end_q, vec![None, Some(3.5)]);
         assert_eq!(
             i.spec.end_outputs,
             vec![("tip".to_string(), vec![1.0, 0.5])]

@@ -162,8 +162,8 @@ fn assemble(
     }
     for i in 0..n {
         out.grad[i] -= vj.grad[i];
-        out.grad[n + i] = mv[i];
     }
+    out.grad[n..].copy_from_slice(&mv);
     if order == Order::Gradient {
         return;
     }

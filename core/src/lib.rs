@@ -6,6 +6,10 @@
 //! problem file implements), [`lagrangian`] and [`discrete_lagrangian`] (the
 //! mechanics), [`del`] (the discrete Lagrange–d'Alembert equations).
 
+// Index loops mirror the equations (`for i in 0..n { … q[i] … v[i] }`) and
+// stage kernels take the maths' arguments one by one.
+#![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+
 pub mod discrete_lagrangian;
 pub mod fd_check;
 pub mod forces;

@@ -80,17 +80,17 @@ fn terminal_tokens(
                 "any" => quote!(#k::system::TerminalConfiguration::Any),
                 "free" => quote!(#k::system::TerminalConfiguration::Free),
                 name => {
-                    if let Some(outs) = outputs {
-                        if !outs.iter().any(|o| o == name) {
-                            return Err(syn::Error::new(
-                                c.span(),
-                                format!(
-                                    "terminal configuration `{name}` is neither `q`, `free`, `any` nor an output \
-                                     (outputs: {})",
-                                    outs.join(", ")
-                                ),
-                            ));
-                        }
+                    if let Some(outs) = outputs
+                        && !outs.iter().any(|o| o == name)
+                    {
+                        return Err(syn::Error::new(
+                            c.span(),
+                            format!(
+                                "terminal configuration `{name}` is neither `q`, `free`, `any` nor an output \
+                                 (outputs: {})",
+                                outs.join(", ")
+                            ),
+                        ));
                     }
                     let l = lit(name);
                     quote!(#k::system::TerminalConfiguration::Output(#l))
@@ -776,8 +776,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                 let mut seen: Vec<Ident> = Vec::new();
                 let mut assigns = TokenStream::new();
                 for e in &f.body.entries {
-                    let Some(i) = names.coords.iter().position(|c| *c == e.coord.to_string())
-                    else {
+                    let Some(i) = names.coords.iter().position(|c| e.coord == c) else {
                         if names.controls.iter().any(|c| e.coord == c) {
                             return Err(syn::Error::new(
                                 e.coord.span(),

@@ -3,6 +3,8 @@
 //! Every problem file is a `problem!` invocation; [`registry`] lists them
 //! with their default instances for the command line.
 
+#![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+
 pub mod cartpole;
 pub mod double_pendulum;
 pub mod fish;

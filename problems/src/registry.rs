@@ -2,6 +2,9 @@
 
 use dmoc_core::system::{ParamOverride, Problem, ProblemError, System, SystemInfo};
 
+/// Builds a problem file's system from parameters.
+type Builder = fn(&[ParamOverride]) -> Result<Box<dyn System>, ProblemError>;
+
 /// A problem file as the command line sees it.
 pub struct Entry {
     /// The name on the command line, e.g. `pendulum`.
@@ -10,7 +13,7 @@ pub struct Entry {
     pub info: &'static SystemInfo,
     /// The default instance (TOML) shipped with the file.
     pub default_instance: &'static str,
-    build: fn(&[ParamOverride]) -> Result<Box<dyn System>, ProblemError>,
+    build: Builder,
 }
 
 impl Entry {

@@ -47,8 +47,22 @@ pub struct Case {
     pub x_star_tol: f64,
     /// What is special about it.
     pub note: &'static str,
+    /// Other local minima a local method may reach from the standard start.
+    pub local_optima: &'static [f64],
     /// Builds the NLP.
     pub nlp: fn() -> Box<dyn Nlp>,
+}
+
+impl Case {
+    /// Declares other local minima reachable from the standard start.
+    ///
+    /// HS002's start `(−2, 1)` violates `x2 ≥ 1.5`; projected onto the bound
+    /// it lies in the basin of the local minimum `(−1.2210, 1.5)`,
+    /// `f = 4.9412`, not of the published `(1.2243, 1.5)`, `f = 0.0504`.
+    fn with_local_optima(mut self, f: &'static [f64]) -> Self {
+        self.local_optima = f;
+        self
+    }
 }
 
 /// Builds a unit struct implementing [`DenseProblem`] from HS-form data.
@@ -596,6 +610,7 @@ pub fn hock_schittkowski() -> Vec<Case> {
         x_star: x_star.map(<[f64]>::to_vec),
         x_star_tol: 1e-8,
         note,
+        local_optima: &[],
         nlp,
     };
     let mut cases = vec![
@@ -616,7 +631,8 @@ pub fn hock_schittkowski() -> Vec<Case> {
             Some(&[hs2_x1, 1.5]),
             "Rosenbrock, active bound",
             || boxed(Hs002),
-        ),
+        )
+        .with_local_optima(&[4.941229318]),
         case(
             "HS003",
             2,
@@ -1049,6 +1065,7 @@ pub fn hs013() -> Case {
         x_star: Some(vec![1.0, 0.0]),
         x_star_tol: 1e-12,
         note: "degenerate: no KKT point at the minimizer (1, 0)",
+        local_optima: &[],
         nlp: || boxed(Hs013),
     }
 }
@@ -1189,6 +1206,7 @@ pub fn extra() -> Vec<Case> {
         x_star: Some(x_star.to_vec()),
         x_star_tol: 1e-12,
         note,
+        local_optima: &[],
         nlp,
     };
     vec![
@@ -1206,6 +1224,14 @@ pub fn extra() -> Vec<Case> {
             -1.0,
             &[0.0, -1.0],
             "min x2 s.t. x1^2+x2^2 <= 1 from outside",
+            || boxed(LinearOverDisk),
+        ),
+        case(
+            "DISK-C",
+            &[1.0, 1.0],
+            -1.0,
+            &[0.0, -1.0],
+            "min x2 s.t. x1^2+x2^2 <= 1 from (1, 1)",
             || boxed(LinearOverDisk),
         ),
         case(

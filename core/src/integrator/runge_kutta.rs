@@ -8,6 +8,9 @@
 use crate::lagrangian::{MechanicsError, acceleration};
 use crate::system::System;
 
+/// A state `(q, q̇)`.
+pub type State = (Vec<f64>, Vec<f64>);
+
 /// States `(q_k, q̇_k)` at `t_k = k h` for `k = 0..=steps`, with controls `u(t)`.
 pub fn rk4(
     sys: &dyn System,
@@ -16,7 +19,7 @@ pub fn rk4(
     h: f64,
     steps: usize,
     u: &dyn Fn(f64) -> Vec<f64>,
-) -> Result<Vec<(Vec<f64>, Vec<f64>)>, MechanicsError> {
+) -> Result<Vec<State>, MechanicsError> {
     let n = q0.len();
     if !(h.is_finite() && h > 0.0) {
         return Err(MechanicsError::Input(format!(

@@ -329,6 +329,13 @@ impl Kkt {
         })
     }
 
+    /// Forgets the regularization of earlier factorizations.
+    pub fn reset(&mut self) {
+        self.last_delta_w = 0.0;
+        self.delta_c = 0.0;
+        self.factored = false;
+    }
+
     /// The pattern.
     pub fn pattern(&self) -> &KktPattern {
         &self.pattern
@@ -521,7 +528,7 @@ impl Kkt {
                 *ri = bi - *ri;
             }
             let res = norm(&r);
-            if !(res < best) || res == 0.0 {
+            if res >= best || res == 0.0 || res.is_nan() {
                 break;
             }
             best = res;

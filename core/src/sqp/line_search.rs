@@ -41,18 +41,40 @@ pub fn merit(model: &Model, pt: &Point) -> Merit {
     }
 }
 
-/// The smallest admissible penalty for a step (N&W 18.36), raised with a
-/// margin only when the current one is too small.
-pub fn update_penalty(nu: f64, gd: f64, curvature: f64, theta: f64, theta_lin: f64) -> f64 {
+/// Fraction `κ` of Powell's multiplier rule in [`update_penalty`].
+const MULTIPLIER_FRACTION: f64 = 0.1;
+
+/// The penalty for a step: at least what makes the step a descent direction
+/// of the merit function (N&W 18.36), and at least a fraction of Powell's
+/// smoothed multiplier rule, `ν ≥ max(κ‖λ‖∞, ½(ν_prev + κ‖λ‖∞))`.
+///
+/// Without the second rule a step whose model decreases the objective needs
+/// no penalty at all, and a violation can grow unchecked (HS007 from its
+/// standard start jumped from 25 to 5e4). With the full rule (`κ = 1`, exact
+/// for `ν > ‖λ*‖∞`) the merit function chokes Newton steps on the fish
+/// strike (up to 171 iterations from a yawing start instead of 9). `κ = 0.1`
+/// keeps every Hock–Schittkowski test and the fish starts at their best
+/// iteration counts (measured with `tests/solver.rs` and `dmoc fish strike`).
+pub fn update_penalty(
+    nu: f64,
+    gd: f64,
+    curvature: f64,
+    theta: f64,
+    theta_lin: f64,
+    lambda_max: f64,
+) -> f64 {
+    let k = MULTIPLIER_FRACTION * lambda_max;
+    // A positive floor: with a constant objective (a feasibility problem) λ = 0.
+    let powell = k.max(0.5 * (nu + k)).max(1e-4);
     let reduction = theta - theta_lin;
     if reduction <= 1e-14 * (1.0 + theta) {
-        return nu;
+        return powell;
     }
     let needed = (gd + 0.5 * curvature.max(0.0)) / ((1.0 - RHO) * reduction);
-    if needed > nu {
-        (2.0 * needed).max(1e-8)
+    if needed > powell {
+        (1.5 * needed).max(1e-8)
     } else {
-        nu
+        powell
     }
 }
 

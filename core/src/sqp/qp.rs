@@ -49,6 +49,8 @@ pub enum QpOutcome {
     Solved,
     /// The linearized constraints are inconsistent.
     Infeasible,
+    /// The QP is unbounded below (no curvature along a feasible ray).
+    Unbounded,
     /// Clarabel failed for another reason.
     Failed(String),
 }
@@ -104,7 +106,7 @@ impl Triplets {
         }
     }
     fn into_csc(mut self, rows: usize, cols: usize) -> CscMatrix<f64> {
-        self.entries.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        self.entries.sort_by_key(|e| (e.0, e.1));
         let mut colptr = vec![0usize; cols + 1];
         let mut rowval = Vec::with_capacity(self.entries.len());
         let mut nzval: Vec<f64> = Vec::with_capacity(self.entries.len());
@@ -137,6 +139,9 @@ enum Row {
     BoundUpper(usize),
     Other,
 }
+
+/// A row of clarabel's `A`: what it stands for, its coefficients, its right-hand side.
+type QpRow = (Row, Vec<(usize, f64)>, f64);
 
 /// Solves the QP at `pt` with the convexified Hessian `p_vals` (block order).
 pub fn solve(model: &Model, pt: &Point, p_vals: &[f64], opts: &QpOptions) -> QpSolution {
@@ -185,8 +190,8 @@ pub fn solve(model: &Model, pt: &Point, p_vals: &[f64], opts: &QpOptions) -> QpS
         }
     }
     // Constraint rows: zero cone first, then nonnegative cone.
-    let mut zero_rows: Vec<(Row, Vec<(usize, f64)>, f64)> = Vec::new();
-    let mut nonneg_rows: Vec<(Row, Vec<(usize, f64)>, f64)> = Vec::new();
+    let mut zero_rows: Vec<QpRow> = Vec::new();
+    let mut nonneg_rows: Vec<QpRow> = Vec::new();
     let mut jrows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
     let mut kk = 0;
     for b in &model.structure.jacobian {
@@ -287,6 +292,7 @@ pub fn solve(model: &Model, pt: &Point, p_vals: &[f64], opts: &QpOptions) -> QpS
     let iterations = sol.iterations as usize;
     let outcome = match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => QpOutcome::Solved,
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => QpOutcome::Unbounded,
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             QpOutcome::Infeasible
         }

@@ -85,7 +85,10 @@ impl Solver {
             && *m == model.m
             && *s == model.structure
         {
-            let (_, _, _, kkt) = self.cache.take().expect("checked");
+            let (_, _, _, mut kkt) = self.cache.take().expect("checked");
+            // A reused factorization must not remember the last solve's
+            // regularization: the same input gives the same bits.
+            kkt.reset();
             return Ok(kkt);
         }
         Ok(Kkt::new(model.n, model.m, &model.structure)?)
@@ -191,21 +194,41 @@ impl Solver {
             let current = line_search::merit(&model, &pt);
             let step = match step::compute(&model, &pt, &ws, &mut kkt, nu.max(1.0), &settings) {
                 Ok(s) => s,
-                Err(e) => break (Status::NumericalError, format!("no search direction: {e}")),
+                Err(e) => {
+                    if current.theta > 0.0
+                        && infeasible_stationary(
+                            &model,
+                            &pt,
+                            current.theta,
+                            settings.constraint_tol,
+                            1e-4,
+                        )
+                    {
+                        break (
+                            Status::LocallyInfeasible,
+                            format!(
+                                "no search direction ({e}) at a stationary point of the constraint violation {:.3e}",
+                                meas.primal_unscaled
+                            ),
+                        );
+                    }
+                    break (Status::NumericalError, format!("no search direction: {e}"));
+                }
             };
             let gd: f64 = pt.g.iter().zip(&step.d).map(|(a, b)| a * b).sum();
-            nu = nu.max(step.penalty);
+            let lambda_max = step.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             nu = update_penalty(
-                nu,
+                nu.max(step.penalty),
                 gd,
                 step.curvature,
                 current.theta,
                 step.linearized_violation,
+                lambda_max,
             );
             let stalled_elastic = step.kind == StepKind::Elastic
                 && current.theta - step.linearized_violation <= 1e-8 * current.theta;
             if (nu > settings.max_penalty || stalled_elastic)
-                && infeasible_stationary(&model, &pt, current.theta, settings.constraint_tol)
+                && infeasible_stationary(&model, &pt, current.theta, settings.constraint_tol, 1e-6)
             {
                 break (
                     Status::LocallyInfeasible,
@@ -216,6 +239,25 @@ impl Solver {
                 );
             }
             let dd = directional_derivative(gd, nu, current.theta, step.linearized_violation);
+            let step_size = step.d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let x_size = pt.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+            if step_size <= 1e-14 * x_size {
+                // A null primal step: the subproblem only corrects the multipliers.
+                for i in 0..m {
+                    lambda[i] = step.lambda[i];
+                }
+                z.copy_from_slice(&step.z);
+                ws = step.working_set;
+                let last = log.last_mut().expect("a line per iteration");
+                last.step_kind = Some(step.kind);
+                last.step_length = 1.0;
+                last.penalty = nu;
+                if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
+                    break (Status::NumericalError, format!("derivatives failed: {e}"));
+                }
+                iteration += 1;
+                continue;
+            }
             if dd >= 0.0 && meas.error > 100.0 * settings.tol {
                 break (
                     Status::NumericalError,
@@ -235,7 +277,13 @@ impl Solver {
             last.step_kind = Some(step.kind);
             let Some((alpha, x_new, f_new, c_new, soc)) = outcome else {
                 if current.theta > 0.0
-                    && infeasible_stationary(&model, &pt, current.theta, settings.constraint_tol)
+                    && infeasible_stationary(
+                        &model,
+                        &pt,
+                        current.theta,
+                        settings.constraint_tol,
+                        1e-4,
+                    )
                 {
                     break (
                         Status::LocallyInfeasible,
@@ -326,13 +374,22 @@ fn record(iteration: usize, pt: &Point, meas: &Measures, s_f: f64, nu: f64) -> I
 
 /// Whether `pt` is a stationary point of the ℓ1 violation that is not feasible:
 /// no step within a generous trust region reduces the linearized violation.
-fn infeasible_stationary(model: &Model, pt: &Point, theta: f64, constraint_tol: f64) -> bool {
+///
+/// `slack` is the relative reduction below which it counts as none
+/// (`1e-6` while iterating; looser, `1e-4`, once the line search has failed).
+fn infeasible_stationary(
+    model: &Model,
+    pt: &Point,
+    theta: f64,
+    constraint_tol: f64,
+    slack: f64,
+) -> bool {
     if model.unscaled_violation(&pt.c) <= constraint_tol {
         return false;
     }
     let radius = 1.0 + pt.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     match step::best_linearized_violation(model, pt, Some(radius)) {
-        Some((best, _)) => best >= theta * (1.0 - 1e-6),
+        Some((best, _)) => best >= theta * (1.0 - slack),
         None => false,
     }
 }
@@ -368,12 +425,13 @@ fn line_search_step(
             if armijo(phi, phi0, settings.armijo, alpha, dd) {
                 return Some((alpha, x_trial, f, c_trial, false));
             }
-            if alpha == 1.0 && step.kind == StepKind::Kkt {
-                if let Some(acc) = second_order_correction(
+            if alpha == 1.0
+                && step.kind == StepKind::Kkt
+                && let Some(acc) = second_order_correction(
                     model, pt, step, kkt, &x_trial, &c_trial, nu, phi0, dd, settings,
-                ) {
-                    return Some(acc);
-                }
+                )
+            {
+                return Some(acc);
             }
         }
         alpha *= 0.5;

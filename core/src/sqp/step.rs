@@ -161,6 +161,9 @@ fn con_target(model: &Model, i: usize, a: Activity) -> f64 {
     }
 }
 
+/// A working-set step: `(d, λ, z, regularization)`.
+pub type KktStep = (Vec<f64>, Vec<f64>, Vec<f64>, Regularization);
+
 /// Solves the equality-constrained QP on `ws` by the KKT system. Returns the
 /// step, multipliers and regularization.
 pub fn working_set_step(
@@ -169,7 +172,7 @@ pub fn working_set_step(
     ws: &WorkingSet,
     kkt: &mut Kkt,
     settings: &Settings,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Regularization), KktError> {
+) -> Result<KktStep, KktError> {
     let (n, m) = (model.n, model.m);
     kkt.assemble(&pt.hess, &pt.jac, &ws.roles());
     let reg = kkt.factor_with_inertia_control(&settings.inertia)?;
@@ -363,6 +366,7 @@ pub fn compute(
     penalty: f64,
     settings: &Settings,
 ) -> Result<Step, StepError> {
+    // Step 1 on the current working set: taken only if it solves the QP.
     if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, ws, kkt, settings)
         && consistent(model, pt, ws, &d, &lambda, &z)
     {
@@ -387,10 +391,23 @@ pub fn compute(
         elastic: None,
         trust_radius: None,
     };
-    let sol = qp::solve(model, pt, &p_vals, &plain);
+    let mut sol = qp::solve(model, pt, &p_vals, &plain);
+    if sol.outcome == QpOutcome::Unbounded {
+        // Unbounded below along directions of no curvature: bound the step.
+        let radius = 10.0 * (1.0 + pt.x.iter().fold(0.0f64, |a, v| a.max(v.abs())));
+        let bounded = QpOptions {
+            trust_radius: Some(radius),
+            ..plain
+        };
+        let iterations = sol.iterations;
+        sol = qp::solve(model, pt, &p_vals, &bounded);
+        sol.iterations += iterations;
+    }
     match &sol.outcome {
         QpOutcome::Solved => {
             let new_ws = working_set_of(model, pt, &sol);
+            // The Newton step on the working set the QP revealed keeps the
+            // exact curvature the convexified QP lost, when it solves the QP.
             if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, &new_ws, kkt, settings)
                 && consistent(model, pt, &new_ws, &d, &lambda, &z)
             {
@@ -425,6 +442,9 @@ pub fn compute(
             })
         }
         QpOutcome::Infeasible => steered_elastic_step(model, pt, &p_vals, penalty, sol.iterations),
+        QpOutcome::Unbounded => Err(StepError::Qp(
+            "the QP subproblem is unbounded even within a trust region".into(),
+        )),
         QpOutcome::Failed(msg) => Err(StepError::Qp(msg.clone())),
     }
 }
@@ -493,6 +513,7 @@ pub fn elastic_step(
         QpOutcome::Infeasible => Err(StepError::Qp(
             "the elastic QP reported infeasibility".into(),
         )),
+        QpOutcome::Unbounded => Err(StepError::Qp("the elastic QP is unbounded".into())),
         QpOutcome::Failed(msg) => Err(StepError::Qp(msg.clone())),
     }
 }

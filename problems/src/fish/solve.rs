@@ -27,8 +27,11 @@ use super::{FishFixedVelocity, FishHeadOnly, FishStrike, FishTimeFree};
 /// Index of the pitch `θ` among the coordinates.
 const THETA: usize = 4;
 
+/// A named start: its name, its shape, and an optional bump `(coordinate, amplitude)`.
+pub type StartShape = (&'static str, Guess, Option<(usize, f64)>);
+
 /// The named starts of the default multistart, in the order they are used.
-pub const STARTS: [(&str, Guess, Option<(usize, f64)>); 10] = [
+pub const STARTS: [StartShape; 10] = [
     ("linear", Guess::Linear, None),
     ("quadratic", Guess::Quadratic, None),
     ("roll-", Guess::Linear, Some((3, -1.0))),
@@ -209,7 +212,7 @@ pub fn trajectory_start(
         ));
     }
     let (t0, t1) = (guess.t[0], guess.t[k - 1]);
-    if !(t1 > t0) || guess.t.windows(2).any(|w| w[1] <= w[0]) {
+    if t1 <= t0 || guess.t.windows(2).any(|w| w[1] <= w[0]) {
         return Err(FishError::Guess("node times must increase".into()));
     }
     let l = nlp.layout();

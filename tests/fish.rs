@@ -1,0 +1,378 @@
+//! The fish strike end to end: its optima against an independent
+//! recomputation of the spec's constraints and cost, against the CasADi +
+//! IPOPT reference optima, and the relations between its variants.
+
+use dmoc::problems::fish::body::Body;
+use dmoc::problems::fish::instance::{self, Actuation, FishInstance, REFERENCE_INSTANCE, Variant};
+use dmoc::problems::fish::solve::{self, Starts, StrikeResult, TrajectoryGuess};
+use dmoc::sqp::{Settings, Status};
+use dmoc::transcription::{FreeTime, Guess};
+
+/// The best known optimum of the reference instance at N = 40 (spec §7).
+const BEST_KNOWN: f64 = 43745.18;
+
+fn reference() -> FishInstance {
+    instance::parse(REFERENCE_INSTANCE, "reference").unwrap()
+}
+
+fn solve_from(inst: &FishInstance, starts: Starts) -> StrikeResult {
+    let r = solve::solve(inst, &starts, &Settings::default()).unwrap();
+    assert_eq!(r.best.status, Status::Optimal, "{}", r.best.message);
+    r
+}
+
+fn as_guess(r: &StrikeResult) -> TrajectoryGuess {
+    TrajectoryGuess {
+        t: r.best.t.clone(),
+        q: r.best.q.clone(),
+        u: r.best.u.clone(),
+    }
+}
+
+// ---------------------------------------------------------------------------
+// An independent implementation of spec §2–§4 in plain f64, for checking.
+// ---------------------------------------------------------------------------
+
+/// R = Rx(φ) Ry(θ) Rz(ψ) as (A1).
+fn rot(phi: f64, th: f64, psi: f64) -> [[f64; 3]; 3] {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = th.sin_cos();
+    let (sp, cp) = psi.sin_cos();
+    [
+        [ct * cp, -ct * sp, st],
+        [cf * sp + sf * st * cp, cf * cp - sf * st * sp, -sf * ct],
+        [sf * sp - cf * st * cp, sf * cp + cf * st * sp, cf * ct],
+    ]
+}
+
+/// L(q, q̇) = ½ vᵀMv + ½ ωᵀJω, v = Rᵀḃ, ω = Wη̇ (A3).
+fn lagrangian(b: &Body, q: &[f64; 6], qd: &[f64; 6]) -> f64 {
+    let r = rot(q[3], q[4], q[5]);
+    let v: [f64; 3] = std::array::from_fn(|i| (0..3).map(|k| r[k][i] * qd[k]).sum());
+    let (st, ct) = q[4].sin_cos();
+    let (sp, cp) = q[5].sin_cos();
+    let w = [
+        ct * cp * qd[3] + sp * qd[4],
+        -ct * sp * qd[3] + cp * qd[4],
+        st * qd[3] + qd[5],
+    ];
+    let m = b.effective_mass;
+    let j = b.effective_inertia;
+    0.5 * (0..3)
+        .map(|i| m[i] * v[i] * v[i] + j[i] * w[i] * w[i])
+        .sum::<f64>()
+}
+
+/// Q(q, u) = (R F, Wᵀ T).
+fn force(q: &[f64; 6], u: &[f64]) -> [f64; 6] {
+    let r = rot(q[3], q[4], q[5]);
+    let (st, ct) = q[4].sin_cos();
+    let (sp, cp) = q[5].sin_cos();
+    let wt = [[ct * cp, -ct * sp, st], [sp, cp, 0.0], [0.0, 0.0, 1.0]];
+    let mut f = [0.0; 6];
+    for i in 0..3 {
+        f[i] = (0..3).map(|k| r[i][k] * u[k]).sum();
+        f[3 + i] = (0..3).map(|k| wt[i][k] * u[3 + k]).sum();
+    }
+    f
+}
+
+/// ∂f/∂x_i by fourth-order central differences (Richardson), f smooth.
+fn d4(f: &dyn Fn(&[f64; 6]) -> f64, x: &[f64; 6], i: usize) -> f64 {
+    let e = 1e-3 * (1.0 + x[i].abs());
+    let at = |s: f64| {
+        let mut y = *x;
+        y[i] += s;
+        f(&y)
+    };
+    (8.0 * (at(e) - at(-e)) - (at(2.0 * e) - at(-2.0 * e))) / (12.0 * e)
+}
+
+/// D1 L_d and D2 L_d of the midpoint rule, by (A12) and the chain rule.
+fn d1_d2(b: &Body, q0: &[f64; 6], q1: &[f64; 6], h: f64) -> ([f64; 6], [f64; 6]) {
+    let qm: [f64; 6] = std::array::from_fn(|i| 0.5 * (q0[i] + q1[i]));
+    let v: [f64; 6] = std::array::from_fn(|i| (q1[i] - q0[i]) / h);
+    let lq: [f64; 6] = std::array::from_fn(|i| d4(&|y| lagrangian(b, y, &v), &qm, i));
+    let lv: [f64; 6] = std::array::from_fn(|i| d4(&|y| lagrangian(b, &qm, y), &v, i));
+    (
+        std::array::from_fn(|i| 0.5 * h * lq[i] - lv[i]),
+        std::array::from_fn(|i| 0.5 * h * lq[i] + lv[i]),
+    )
+}
+
+/// The largest violation of spec §4–§5 by a trajectory, and its cost C_d.
+fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
+    let b = &inst.body;
+    let s = &inst.spec;
+    let n = r.best.q.len();
+    let h = r.best.h;
+    let q: Vec<[f64; 6]> = r
+        .best
+        .q
+        .iter()
+        .map(|v| std::array::from_fn(|i| v[i]))
+        .collect();
+    let u = &r.best.u;
+    let f: Vec<[f64; 6]> = (0..n).map(|k| force(&q[k], &u[k])).collect();
+    let fpm = |k: usize, i: usize| 0.25 * h * (f[k][i] + f[k + 1][i]); // f⁻_k = f⁺_k (A16)
+    let mut worst = 0.0f64;
+    let qi: [f64; 6] = std::array::from_fn(|i| s.start_q[i]);
+    let vi: [f64; 6] = std::array::from_fn(|i| s.start_qdot[i]);
+    let p_start: [f64; 6] = std::array::from_fn(|i| d4(&|y| lagrangian(b, &qi, y), &vi, i));
+    let stages: Vec<_> = (0..n - 1).map(|k| d1_d2(b, &q[k], &q[k + 1], h)).collect();
+    for i in 0..6 {
+        worst = worst.max((p_start[i] + stages[0].0[i] + fpm(0, i)).abs()); // (A14)
+        worst = worst.max((q[0][i] - s.start_q[i]).abs());
+        if let Some(v) = s.end_q[i] {
+            worst = worst.max((q[n - 1][i] - v).abs());
+        }
+    }
+    for k in 1..n - 1 {
+        for i in 0..6 {
+            worst =
+                worst.max((stages[k - 1].1[i] + stages[k].0[i] + fpm(k - 1, i) + fpm(k, i)).abs()); // (A13)
+        }
+    }
+    for qk in &q {
+        worst = worst.max(qk[4].abs() - 84f64.to_radians());
+    }
+    for (k, uk) in u.iter().enumerate() {
+        for (i, free) in inst.actuation.mask.iter().enumerate() {
+            if !free {
+                worst = worst.max(uk[i].abs());
+            }
+        }
+        let _ = k;
+    }
+    let a = b.cost_scale;
+    let kk = |uk: &[f64]| {
+        (0..3)
+            .map(|i| uk[i] * uk[i] + (a[i] * uk[3 + i]).powi(2))
+            .sum::<f64>()
+    };
+    let cost = h
+        * (0..n)
+            .map(|k| if k == 0 || k == n - 1 { 0.5 } else { 1.0 } * kk(&u[k]))
+            .sum::<f64>();
+    (worst, cost)
+}
+
+// ---------------------------------------------------------------------------
+
+#[test]
+fn the_default_multistart_finds_the_best_known_optimum_and_it_satisfies_the_spec() {
+    let inst = reference();
+    let r = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    eprintln!(
+        "reference instance: cost {:.6} from `{}`, reached by {} of {} starts in {:.1} ms",
+        r.best.cost,
+        r.best_start,
+        r.reached_best,
+        r.starts.len(),
+        1e3 * r.total_seconds
+    );
+    assert!(
+        (r.best.cost - BEST_KNOWN).abs() < 0.01,
+        "cost {}",
+        r.best.cost
+    );
+    assert!(
+        r.reached_best >= 2,
+        "only {} starts reached the best optimum",
+        r.reached_best
+    );
+    let (worst, cost) = independent_check(&inst, &r);
+    eprintln!(
+        "independent recomputation: largest violation {worst:.2e}, cost {cost:.9} vs {:.9}",
+        r.best.cost
+    );
+    assert!(worst < 1e-9, "largest violation {worst:e}");
+    assert!((cost - r.best.cost).abs() < 1e-9 * cost);
+    assert!(!r.pitch_bound_active);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+}
+
+#[test]
+fn both_local_optima_agree_with_the_ipopt_reference() {
+    // problems/benches/ipopt/reference_n40.json: the two N = 40 optima that
+    // CasADi + IPOPT found from several guesses (an independent implementation).
+    let text = include_str!("../problems/benches/ipopt/reference_n40.json");
+    let refs: serde_json::Value = serde_json::from_str(text).unwrap();
+    let inst = reference();
+    for (guess, reference) in [(Guess::Quadratic, &refs[0]), (Guess::Linear, &refs[1])] {
+        let r = solve_from(&inst, Starts::Single(guess));
+        let objective = reference["objective"].as_f64().unwrap();
+        let mut dq = 0.0f64;
+        let mut du = 0.0f64;
+        for k in 0..40 {
+            for i in 0..6 {
+                dq = dq.max((r.best.q[k][i] - reference["q"][k][i].as_f64().unwrap()).abs());
+                du = du.max((r.best.u[k][i] - reference["u"][k][i].as_f64().unwrap()).abs());
+            }
+        }
+        let dv = (0..6)
+            .map(|i| (r.best.final_qdot[i] - reference["final_qdot"][i].as_f64().unwrap()).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{guess:?}: cost {:.9} vs IPOPT {objective:.9}; max |Δq| {dq:.1e}, max |Δu| {du:.1e}, max |Δq̇_F| {dv:.1e}",
+            r.best.cost
+        );
+        assert!((r.best.cost - objective).abs() <= 1e-6 * objective);
+        assert!(dq < 1e-6 && du < 1e-4 && dv < 1e-5);
+    }
+}
+
+#[test]
+fn underactuated_strikes_keep_their_missing_controls_at_zero_and_cost_more() {
+    let inst = reference();
+    let full = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    for (mode, zero) in [(Actuation::RUA, [1usize, 5]), (Actuation::EUA, [0, 3])] {
+        let under = inst.with_actuation(mode);
+        let r = solve_from(&under, Starts::Multistart(solve::DEFAULT_STARTS));
+        for u in &r.best.u {
+            for i in zero {
+                assert_eq!(u[i], 0.0, "{} control {i}", mode.name);
+            }
+        }
+        let (worst, cost) = independent_check(&under, &r);
+        eprintln!(
+            "{}: cost {:.3} ({:+.0}% of full {:.3}), {} starts reached it, violation {worst:.1e}",
+            mode.name,
+            r.best.cost,
+            100.0 * (r.best.cost / full.best.cost - 1.0),
+            full.best.cost,
+            r.reached_best
+        );
+        assert!(r.best.cost >= full.best.cost * (1.0 - 1e-9));
+        assert!(worst < 1e-9 && (cost - r.best.cost).abs() < 1e-9 * cost);
+    }
+}
+
+#[test]
+fn prescribing_the_optimal_final_velocity_returns_the_same_optimum() {
+    let inst = reference();
+    let free = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let mut fixed = inst.clone();
+    fixed.variant = Variant::FixedVelocity;
+    fixed.spec.end_qdot = free.best.final_qdot.iter().map(|v| Some(*v)).collect();
+    let r = solve_from(&fixed, Starts::Trajectory(as_guess(&free)));
+    let dq = max_diff(&r.best.q, &free.best.q);
+    eprintln!(
+        "fixed final velocity: cost {:.9} vs free {:.9}, max |Δq| {dq:.1e}",
+        r.best.cost, free.best.cost
+    );
+    assert!((r.best.cost - free.best.cost).abs() <= 1e-8 * free.best.cost);
+    assert!(dq < 1e-7);
+    // And from a plain guess it finds the same optimum too (the branch is pinned by q̇_F).
+    let plain = solve_from(&fixed, Starts::Multistart(solve::DEFAULT_STARTS));
+    assert!((plain.best.cost - free.best.cost).abs() <= 1e-6 * free.best.cost);
+}
+
+#[test]
+fn the_head_only_strike_is_no_costlier_than_the_full_terminal_one() {
+    let inst = reference();
+    let full = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let target = full.final_nose;
+    let mut head = inst.clone();
+    head.variant = Variant::HeadOnly;
+    head.spec.end_q = vec![None; 6];
+    head.spec.end_outputs = vec![("nose".into(), target.to_vec())];
+    let r = solve_from(&head, Starts::Trajectory(as_guess(&full)));
+    let dn = (0..3)
+        .map(|i| (r.final_nose[i] - target[i]).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "head-only: cost {:.3} vs full terminal {:.3} ({:.0}% cheaper); nose error {dn:.1e}; pitch bound active: {}",
+        r.best.cost,
+        full.best.cost,
+        100.0 * (1.0 - r.best.cost / full.best.cost),
+        r.pitch_bound_active
+    );
+    assert!(r.best.cost <= full.best.cost * (1.0 + 1e-9));
+    assert!(dn < 1e-9);
+}
+
+#[test]
+fn the_time_free_optimum_with_its_duration_fixed_gives_the_same_cost() {
+    let inst = reference();
+    let mut free = inst.clone();
+    free.variant = Variant::TimeFree;
+    free.spec.free_time = Some(FreeTime {
+        min_duration: 0.2,
+        max_duration: 1.5,
+        weight: 1.0e5,
+    });
+    let r = solve_from(&free, Starts::Multistart(solve::DEFAULT_STARTS));
+    let mut fixed = inst.clone();
+    fixed.spec.duration = r.best.duration;
+    let g = solve_from(&fixed, Starts::Trajectory(as_guess(&r)));
+    eprintln!(
+        "time-free: duration {:.6} s, cost {:.6} + time term {:.6}; re-solved fixed: cost {:.6}",
+        r.best.duration,
+        r.best.cost,
+        r.best.objective - r.best.cost,
+        g.best.cost
+    );
+    assert!(
+        (r.best.objective - r.best.cost - 1.0e5 * r.best.duration).abs() < 1e-6 * r.best.objective
+    );
+    assert!(r.best.duration > 0.2 && r.best.duration < 1.5);
+    assert!((g.best.cost - r.best.cost).abs() <= 1e-7 * r.best.cost);
+}
+
+fn max_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn on_an_instance_with_a_single_optimum_linear_and_quadratic_guesses_agree() {
+    // A short, gentle manoeuvre: slow down and rise a little, with a slight roll.
+    let text = REFERENCE_INSTANCE.replace(
+        "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]",
+        "q = [2.5, 0.3, 0.2, 0.1, 0.1, 0.05]",
+    );
+    let inst = instance::parse(&text, "gentle").unwrap();
+    let all = solve_from(&inst, Starts::Multistart(solve::STARTS.len()));
+    assert_eq!(all.reached_best, all.starts.len(), "{:?}", all.starts);
+    let lin = solve_from(&inst, Starts::Single(Guess::Linear));
+    let quad = solve_from(&inst, Starts::Single(Guess::Quadratic));
+    let (mut dpos, mut dang) = (0.0f64, 0.0f64);
+    for k in 0..inst.spec.nodes {
+        for i in 0..6 {
+            let d = (lin.best.q[k][i] - quad.best.q[k][i]).abs();
+            if i < 3 {
+                dpos = dpos.max(d)
+            } else {
+                dang = dang.max(d)
+            }
+        }
+    }
+    eprintln!(
+        "single optimum: every one of {} starts reached it; linear vs quadratic: {dpos:.1e} cm, {dang:.1e} rad",
+        all.starts.len()
+    );
+    assert!(dpos < 1e-6 && dang < 1e-6);
+}
+
+#[test]
+fn the_cost_converges_at_second_order_along_one_branch() {
+    let inst = reference();
+    let best = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let costs: Vec<(f64, f64)> = [10usize, 20, 40, 80]
+        .iter()
+        .map(|&n| {
+            let r = solve_from(&inst.with_nodes(n), Starts::Trajectory(as_guess(&best)));
+            (r.best.h, r.best.cost)
+        })
+        .collect();
+    // Richardson: successive differences shrink by about 4 per halving of h.
+    let d: Vec<f64> = costs.windows(2).map(|w| (w[0].1 - w[1].1).abs()).collect();
+    let ratios: Vec<f64> = d.windows(2).map(|w| w[0] / w[1]).collect();
+    eprintln!("costs {costs:?}; difference ratios {ratios:?}");
+    for r in &ratios {
+        assert!((3.3..4.8).contains(r), "ratio {r}");
+    }
+}

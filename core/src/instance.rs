@@ -136,8 +136,9 @@ impl Ctx<'_> {
                     return self.err(
                         key,
                         format!(
-                            "expected {} values ({}), found {}",
+                            "expected {} value{} ({}), found {}",
                             names.len(),
+                            if names.len() == 1 { "" } else { "s" },
                             names.join(", "),
                             a.len()
                         ),

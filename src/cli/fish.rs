@@ -120,12 +120,12 @@ fn body(l: &[f64], json: bool) -> Result<i32, CliError> {
     };
     let body = Body::from_semi_axes([*a, *b, *c])?;
     if json {
-        println!(
+        say!(
             "{}",
             serde_json::to_string_pretty(&body).map_err(|e| CliError(e.to_string()))?
         );
     } else {
-        print!("{}", body.summary());
+        say!("{}", body.summary().trim_end());
     }
     Ok(0)
 }
@@ -210,18 +210,21 @@ fn fmt_vec(v: &[f64]) -> String {
 
 fn summary(inst: &FishInstance, r: &StrikeResult) {
     let b = &r.best;
-    println!(
+    say!(
         "fish strike ({:?}, {} actuation, N = {}): {}",
-        inst.variant, inst.actuation.name, inst.spec.nodes, b.status
+        inst.variant,
+        inst.actuation.name,
+        inst.spec.nodes,
+        b.status
     );
-    println!(
+    say!(
         "  cost C_d = {:.6}  (objective {:.6})   {} iterations, {:.2} ms",
         b.cost,
         b.objective,
         b.iterations,
         1e3 * b.solve_seconds
     );
-    println!(
+    say!(
         "  best of {} starts: {} — reached by {} of {} ({:.1} ms in all)",
         r.starts.len(),
         r.best_start,
@@ -231,7 +234,7 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
     );
     if r.starts.len() > 1 {
         for s in &r.starts {
-            println!(
+            say!(
                 "    {:<24} {:<18} {:>14.6} {:>4} it {:>8.2} ms{}",
                 s.name,
                 s.status.as_str(),
@@ -242,15 +245,16 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
             );
         }
     }
-    println!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);
-    println!("  final velocity q̇_F = {}", fmt_vec(&b.final_qdot));
-    println!("  final nose = {}", fmt_vec(&r.final_nose));
-    println!(
+    say!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);
+    say!("  final velocity q̇_F = {}", fmt_vec(&b.final_qdot));
+    say!("  final nose = {}", fmt_vec(&r.final_nose));
+    say!(
         "  primal infeasibility {:.2e}, dual infeasibility {:.2e}",
-        b.primal_infeasibility, b.dual_infeasibility
+        b.primal_infeasibility,
+        b.dual_infeasibility
     );
     for w in &r.warnings {
-        println!("  warning: {w}");
+        say!("  warning: {w}");
     }
 }
 

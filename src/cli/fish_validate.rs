@@ -83,7 +83,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
     let mut csv = String::from(
         "N,h,status,cost,iterations,forward_position_cm,forward_angle_rad,inverse_interior,inverse_ends\n",
     );
-    println!(
+    say!(
         "{:>4} {:>10} {:>9} {:>14} {:>5} {:>12} {:>12} {:>12} {:>12}",
         "N",
         "h (s)",
@@ -96,7 +96,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         "inv ends"
     );
     for r in &rows {
-        println!(
+        say!(
             "{:>4} {:>10.6} {:>9} {:>14.6} {:>5} {:>12.3e} {:>12.3e} {:>12.3e} {:>12.3e}",
             r.n,
             r.h,
@@ -137,7 +137,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             .map(|o| format!("{o:.2}"))
             .unwrap_or("—".into())
     };
-    println!(
+    say!(
         "fitted order in h: forward position {}, forward angle {}, inverse interior {}, inverse ends {}, cost (vs finest) {}",
         order(&h, &col(&|r| r.position)),
         order(&h, &col(&|r| r.angle)),
@@ -184,7 +184,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         },
     ];
     write_svg(&a.plot, &charts, 3)?;
-    println!(
+    say!(
         "table written to {}, plot to {}",
         a.csv.display(),
         a.plot.display()

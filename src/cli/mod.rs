@@ -2,6 +2,17 @@
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that ends the program quietly when standard output is closed
+/// (`dmoc solve … | head -1`) instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout().lock(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 mod common;
 mod fish;
 mod fish_validate;
@@ -66,13 +77,15 @@ pub fn run() -> i32 {
 }
 
 fn list() -> Result<i32, CliError> {
-    println!(
+    say!(
         "{:<18} {:>6} {:>8}  description",
-        "problem", "coords", "controls"
+        "problem",
+        "coords",
+        "controls"
     );
     for e in dmoc::problems::registry::registry() {
         let first_line = e.info.doc.lines().next().unwrap_or("");
-        println!(
+        say!(
             "{:<18} {:>6} {:>8}  {first_line}",
             e.key,
             e.info.nq(),
@@ -87,15 +100,15 @@ fn check(problem: &str, points: usize, params: &[(String, f64)]) -> Result<i32, 
     let sys = entry.build(params).map_err(|e| CliError(e.to_string()))?;
     let bad = dmoc::fd_check::check_system(sys.as_ref(), points, 1, 1e-6);
     if bad.is_empty() {
-        println!(
+        say!(
             "{problem}: every jet agrees with central differences at {points} random points (relative 1e-6)"
         );
         Ok(0)
     } else {
         for m in bad.iter().take(20) {
-            println!("{m}");
+            say!("{m}");
         }
-        println!("{problem}: {} mismatches", bad.len());
+        say!("{problem}: {} mismatches", bad.len());
         Ok(1)
     }
 }

@@ -74,7 +74,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
             .collect();
         writeln!(csv, "{}", row.join(",")).expect("string");
     }
-    println!(
+    say!(
         "{}: {} steps of {} s to t = {:.6}; energy {:.10e}, largest deviation {:.3e}",
         a.problem,
         a.steps,
@@ -85,7 +85,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     );
     if let Some(p) = &a.out {
         write_file(p, &csv)?;
-        println!("trajectory written to {}", p.display());
+        say!("trajectory written to {}", p.display());
     }
     Ok(0)
 }

@@ -79,7 +79,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         &inst.settings,
         &StartPoint::Guess(guess),
     )?;
-    println!(
+    say!(
         "{}: {} after {} iterations in {:.4} s; objective {:.10e}; primal infeasibility {:.2e}, KKT error {:.2e}",
         a.problem,
         result.status,
@@ -90,7 +90,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         result.kkt_error
     );
     if result.status != Status::Optimal {
-        println!("  {}", result.message);
+        say!("  {}", result.message);
     }
     if let Some(p) = &a.out {
         let text = serde_json::to_string_pretty(&result).map_err(|e| CliError(e.to_string()))?;

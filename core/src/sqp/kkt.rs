@@ -384,8 +384,10 @@ impl Kkt {
             SymbolicSparseColMatRef::new_checked(dim, dim, &p.col_ptr, None, &p.row_idx),
             &self.values,
         );
+        // The scale of `K` without regularization: a large `δ_w` must not
+        // make the (correctly signed, small) constraint pivots look singular.
         let scale = self
-            .values
+            .base
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()))
             .max(1.0);
@@ -405,7 +407,13 @@ impl Kkt {
                 tiny: dim,
             };
         }
-        let tiny = tiny_pivot * scale;
+        // With `δ_c` on, dependent constraint rows give pivots of about `−δ_c`:
+        // only pivots well below that count as singular.
+        let tiny = if delta_c > 0.0 {
+            (tiny_pivot * scale).min(1e-3 * delta_c)
+        } else {
+            tiny_pivot * scale
+        };
         let mut inertia = Inertia {
             positive: 0,
             negative: 0,

@@ -192,7 +192,7 @@ impl Solver {
                 );
             }
             let current = line_search::merit(&model, &pt);
-            let step = match step::compute(&model, &pt, &ws, &mut kkt, nu.max(1.0), &settings) {
+            let step = match step::compute(&model, &pt, &ws, &mut kkt, nu, &settings) {
                 Ok(s) => s,
                 Err(e) => {
                     if current.theta > 0.0
@@ -258,15 +258,13 @@ impl Solver {
                 iteration += 1;
                 continue;
             }
-            if dd >= 0.0 && meas.error > 100.0 * settings.tol {
-                break (
-                    Status::NumericalError,
-                    format!(
-                        "the step is not a descent direction of the merit function (directional derivative {dd:.3e}, KKT error {:.3e})",
-                        meas.error
-                    ),
-                );
-            }
+            // An inexact KKT solve can leave the linearized violation a hair
+            // above a violation that is already at round-off, so that the
+            // bound on the directional derivative is not negative although the
+            // step is a Newton step; the line search then asks for no increase
+            // of the merit function instead of a predicted decrease.
+            let not_descent = dd >= 0.0;
+            let dd = if not_descent { 0.0 } else { dd };
             let outcome =
                 line_search_step(&mut model, &pt, &step, &mut kkt, nu, dd, current, &settings);
             let last = log.last_mut().expect("a line per iteration");
@@ -295,10 +293,17 @@ impl Solver {
                 }
                 break (
                     Status::NumericalError,
-                    format!(
-                        "the line search failed (step ‖d‖∞ = {:.3e}, directional derivative {:.3e}, KKT error {:.3e})",
-                        last.step_norm, dd, meas.error
-                    ),
+                    if not_descent {
+                        format!(
+                            "the step is not a descent direction of the merit function and does not decrease it (‖d‖∞ = {:.3e}, KKT error {:.3e})",
+                            last.step_norm, meas.error
+                        )
+                    } else {
+                        format!(
+                            "the line search failed (step ‖d‖∞ = {:.3e}, directional derivative {:.3e}, KKT error {:.3e})",
+                            last.step_norm, dd, meas.error
+                        )
+                    },
                 );
             };
             last.step_length = alpha;
@@ -421,12 +426,16 @@ fn line_search_step(
         let mut x_trial: Vec<f64> = (0..n).map(|j| pt.x[j] + alpha * step.d[j]).collect();
         project(model, &mut x_trial);
         if let Ok(f) = model.eval_fc(&x_trial, &mut c_trial) {
-            let phi = f + nu * model.violation(&c_trial).0;
+            let theta_trial = model.violation(&c_trial).0;
+            let phi = f + nu * theta_trial;
             if armijo(phi, phi0, settings.armijo, alpha, dd) {
                 return Some((alpha, x_trial, f, c_trial, false));
             }
+            // The Maratos effect: the full step is spoiled by the constraints'
+            // curvature (the violation grew); correct it before backtracking.
             if alpha == 1.0
                 && step.kind == StepKind::Kkt
+                && theta_trial > current.theta
                 && let Some(acc) = second_order_correction(
                     model, pt, step, kkt, &x_trial, &c_trial, nu, phi0, dd, settings,
                 )

@@ -220,6 +220,14 @@ pub fn working_set_step(
     Ok((d, lambda, z, reg))
 }
 
+/// How far a working-set row may miss its linearization `c + J d = target`:
+/// about the solver's feasibility tolerance, or a hundredth of the row's current violation (an inexact
+/// Newton step with a forcing term keeps the fast local rate, and near the
+/// Euler-angle singularity the KKT systems are too ill-conditioned for more).
+fn row_tolerance(c: f64, target: f64) -> f64 {
+    (1e-8 * (1.0 + c.abs() + target.abs())).max(1e-2 * (c - target).abs())
+}
+
 /// Whether a working-set step solves the full QP: inactive rows stay
 /// feasible, active ones have correctly signed multipliers.
 fn consistent(
@@ -265,7 +273,7 @@ fn consistent(
         if ws.cons[i] != Activity::Inactive {
             let target = con_target(model, i, ws.cons[i]);
             let c = pt.c[i] + jd[i];
-            if (c - target).abs() > 1e-9 * (1.0 + pt.c[i].abs() + target.abs()) {
+            if (c - target).abs() > row_tolerance(pt.c[i], target) {
                 return false;
             }
         }
@@ -357,6 +365,202 @@ fn curvature(model: &Model, hess: &[f64], d: &[f64], delta_w: f64) -> f64 {
         + delta_w * d.iter().map(|x| x * x).sum::<f64>()
 }
 
+/// How many wrongly signed constraints the active-set step may drop.
+const MAX_DROPS: usize = 16;
+
+/// Whether the rows in the working set hold at `x + d` (a regularized solve
+/// of an inconsistent working set satisfies them only in a least-squares sense).
+fn rows_hold(model: &Model, pt: &Point, ws: &WorkingSet, d: &[f64]) -> bool {
+    let mut jd = vec![0.0; model.m];
+    model.jac_mul(&pt.jac, d, &mut jd);
+    (0..model.m).all(|i| {
+        ws.cons[i] == Activity::Inactive || {
+            let target = con_target(model, i, ws.cons[i]);
+            (pt.c[i] + jd[i] - target).abs() <= row_tolerance(pt.c[i], target)
+        }
+    })
+}
+
+/// What the working set holds: a variable's bound or a constraint row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Member {
+    Var(usize),
+    Con(usize),
+}
+
+/// The member of the working set whose multiplier has the most wrong sign, if any.
+fn most_wrongly_signed(
+    model: &Model,
+    ws: &WorkingSet,
+    lambda: &[f64],
+    z: &[f64],
+) -> Option<Member> {
+    let scale = 1.0 + lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut worst = (1e-9 * scale, None);
+    for j in 0..model.n {
+        if model.x_lo[j] == model.x_hi[j] {
+            continue;
+        }
+        let wrong = match ws.vars[j] {
+            Activity::Lower => z[j],
+            Activity::Upper => -z[j],
+            Activity::Inactive => continue,
+        };
+        if wrong > worst.0 {
+            worst = (wrong, Some(Member::Var(j)));
+        }
+    }
+    for i in 0..model.m {
+        if model.kind[i] != RowKind::Inequality {
+            continue;
+        }
+        let wrong = match ws.cons[i] {
+            Activity::Lower => lambda[i],
+            Activity::Upper => -lambda[i],
+            Activity::Inactive => continue,
+        };
+        if wrong > worst.0 {
+            worst = (wrong, Some(Member::Con(i)));
+        }
+    }
+    worst.1
+}
+
+/// The ratio test: the largest `α ≤ 1` keeping every bound and (currently
+/// satisfied) linearized inequality outside the working set satisfied along
+/// `d`, and the members that block it.
+fn ratio_test(
+    model: &Model,
+    pt: &Point,
+    ws: &WorkingSet,
+    d: &[f64],
+) -> (f64, Vec<(Member, Activity)>) {
+    let mut hits: Vec<(Member, Activity, f64)> = Vec::new();
+    for j in 0..model.n {
+        let (lo, hi) = (model.x_lo[j], model.x_hi[j]);
+        if lo == hi || ws.vars[j] != Activity::Inactive || d[j] == 0.0 {
+            continue;
+        }
+        if d[j] < 0.0 && lo.is_finite() {
+            hits.push((
+                Member::Var(j),
+                Activity::Lower,
+                ((lo - pt.x[j]) / d[j]).max(0.0),
+            ));
+        } else if d[j] > 0.0 && hi.is_finite() {
+            hits.push((
+                Member::Var(j),
+                Activity::Upper,
+                ((hi - pt.x[j]) / d[j]).max(0.0),
+            ));
+        }
+    }
+    let mut jd = vec![0.0; model.m];
+    model.jac_mul(&pt.jac, d, &mut jd);
+    for i in 0..model.m {
+        if model.kind[i] != RowKind::Inequality || ws.cons[i] != Activity::Inactive || jd[i] == 0.0
+        {
+            continue;
+        }
+        let c = pt.c[i];
+        if jd[i] < 0.0 && model.c_lo[i].is_finite() && c >= model.c_lo[i] {
+            hits.push((
+                Member::Con(i),
+                Activity::Lower,
+                ((model.c_lo[i] - c) / jd[i]).max(0.0),
+            ));
+        } else if jd[i] > 0.0 && model.c_hi[i].is_finite() && c <= model.c_hi[i] {
+            hits.push((
+                Member::Con(i),
+                Activity::Upper,
+                ((model.c_hi[i] - c) / jd[i]).max(0.0),
+            ));
+        }
+    }
+    let alpha = hits.iter().map(|h| h.2).fold(1.0f64, f64::min);
+    let blocking = hits
+        .into_iter()
+        .filter(|h| h.2 <= alpha + 1e-12)
+        .map(|(m, s, _)| (m, s))
+        .collect();
+    (alpha, blocking)
+}
+
+fn set_activity(ws: &mut WorkingSet, m: Member, a: Activity) {
+    match m {
+        Member::Var(j) => ws.vars[j] = a,
+        Member::Con(i) => ws.cons[i] = a,
+    }
+}
+
+/// A primal active-set step on `ws`: members with wrongly signed multipliers
+/// leave the working set (the step is recomputed), and a step that would
+/// cross a bound or inequality outside it is cut at the first one, which
+/// joins the working set for the next iteration. `None` if the working set
+/// is inconsistent or cannot be settled.
+fn active_set_step(
+    model: &Model,
+    pt: &Point,
+    ws: &WorkingSet,
+    kkt: &mut Kkt,
+    settings: &Settings,
+    qp_iterations: usize,
+) -> Option<Step> {
+    let mut trial = ws.clone();
+    for _ in 0..MAX_DROPS {
+        let (mut d, lambda, z, reg) = working_set_step(model, pt, &trial, kkt, settings).ok()?;
+        if !rows_hold(model, pt, &trial, &d) {
+            return None;
+        }
+        if let Some(m) = most_wrongly_signed(model, &trial, &lambda, &z) {
+            set_activity(&mut trial, m, Activity::Inactive);
+            continue;
+        }
+        let (alpha, blocking) = ratio_test(model, pt, &trial, &d);
+        let mut next = trial.clone();
+        if alpha < 1.0 {
+            for v in d.iter_mut() {
+                *v *= alpha;
+            }
+            for (m, side) in blocking {
+                set_activity(&mut next, m, side);
+            }
+        }
+        let curv = curvature(model, &pt.hess, &d, reg.delta_w);
+        let lin = linearized_violation(model, pt, &d);
+        return Some(Step {
+            d,
+            lambda,
+            z,
+            kind: StepKind::Kkt,
+            delta_w: reg.delta_w,
+            qp_iterations,
+            linearized_violation: lin,
+            curvature: curv,
+            working_set: next,
+            penalty: 0.0,
+        });
+    }
+    None
+}
+
+/// Whether `step` is a descent direction of the merit function with the penalty it would get.
+fn descends(model: &Model, pt: &Point, step: &Step, nu: f64) -> bool {
+    let theta = model.violation(&pt.c).0;
+    let gd: f64 = pt.g.iter().zip(&step.d).map(|(a, b)| a * b).sum();
+    let lmax = step.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let nu = super::line_search::update_penalty(
+        nu,
+        gd,
+        step.curvature,
+        theta,
+        step.linearized_violation,
+        lmax,
+    );
+    let dd = super::line_search::directional_derivative(gd, nu, theta, step.linearized_violation);
+    dd < -1e-14 * (1.0 + pt.f.abs())
+}
+
 /// Computes the search direction at `pt` (steps 1–3 of the module header).
 pub fn compute(
     model: &Model,
@@ -426,6 +630,13 @@ pub fn compute(
                     penalty: 0.0,
                 });
             }
+            // Otherwise a primal active-set Newton step from that working set,
+            // if it descends; the convexified QP's own step only as the last resort.
+            if let Some(step) = active_set_step(model, pt, &new_ws, kkt, settings, sol.iterations)
+                && descends(model, pt, &step, penalty)
+            {
+                return Ok(step);
+            }
             let curv = curvature(model, &p_vals, &sol.d, 0.0);
             let lin = linearized_violation(model, pt, &sol.d);
             Ok(Step {
@@ -441,13 +652,18 @@ pub fn compute(
                 penalty: 0.0,
             })
         }
-        QpOutcome::Infeasible => steered_elastic_step(model, pt, &p_vals, penalty, sol.iterations),
+        QpOutcome::Infeasible => {
+            steered_elastic_step(model, pt, &p_vals, penalty.max(1.0), sol.iterations)
+        }
         QpOutcome::Unbounded => Err(StepError::Qp(
             "the QP subproblem is unbounded even within a trust region".into(),
         )),
         QpOutcome::Failed(msg) => Err(StepError::Qp(msg.clone())),
     }
 }
+
+/// The largest penalty the elastic QP is steered to.
+const MAX_ELASTIC_PENALTY: f64 = 1e8;
 
 /// The elastic step with the penalty steered (Byrd, Nocedal & Waltz 2008):
 /// raised tenfold until the step achieves a tenth of the reduction in
@@ -472,7 +688,12 @@ fn steered_elastic_step(
         if step.linearized_violation <= 1e-12 * (1.0 + theta) || achieved >= wanted {
             break;
         }
-        nu *= 10.0;
+        // Beyond this the QP is a feasibility problem in all but name, and
+        // larger penalties only ruin its conditioning.
+        if nu >= MAX_ELASTIC_PENALTY {
+            break;
+        }
+        nu = (10.0 * nu).min(MAX_ELASTIC_PENALTY);
         iterations = step.qp_iterations;
         step = elastic_step(model, pt, p_vals, nu, iterations)?;
     }
@@ -492,7 +713,17 @@ pub fn elastic_step(
         elastic: Some(penalty),
         trust_radius: None,
     };
-    let sol = qp::solve(model, pt, p_vals, &opts);
+    let mut sol = qp::solve(model, pt, p_vals, &opts);
+    if sol.outcome == QpOutcome::Unbounded {
+        let radius = 10.0 * (1.0 + pt.x.iter().fold(0.0f64, |a, v| a.max(v.abs())));
+        let bounded = QpOptions {
+            trust_radius: Some(radius),
+            ..opts
+        };
+        let iterations = sol.iterations;
+        sol = qp::solve(model, pt, p_vals, &bounded);
+        sol.iterations += iterations;
+    }
     match &sol.outcome {
         QpOutcome::Solved => {
             let ws = working_set_of(model, pt, &sol);

@@ -1,0 +1,575 @@
+//! The `dmoc` program as a user runs it: listing, simulation, solves with
+//! their JSON and CSV files, the fish strike, and the exit codes and messages
+//! of bad input (2) and of solves that do not end optimal (1).
+//!
+//! Every command runs in the system's temporary directory; every file it
+//! writes has a name unique to this test process.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde_json::Value;
+
+/// What one run of the program gave.
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+impl Run {
+    fn describe(&self) -> String {
+        format!(
+            "exit {}\n--- stdout\n{}\n--- stderr\n{}",
+            self.code, self.stdout, self.stderr
+        )
+    }
+}
+
+fn dmoc(args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_dmoc"))
+        .args(args)
+        .current_dir(std::env::temp_dir())
+        .output()
+        .expect("the dmoc program runs");
+    Run {
+        code: out
+            .status
+            .code()
+            .expect("dmoc exited, not killed by a signal"),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// A file in the temporary directory, removed when dropped.
+struct TempFile(PathBuf);
+
+impl TempFile {
+    fn new(name: &str) -> Self {
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let k = COUNT.fetch_add(1, Ordering::Relaxed);
+        TempFile(
+            std::env::temp_dir().join(format!("dmoc-cli-test-{}-{k}-{name}", std::process::id())),
+        )
+    }
+    fn with_text(name: &str, text: &str) -> Self {
+        let f = TempFile::new(name);
+        std::fs::write(&f.0, text).expect("write a temporary file");
+        f
+    }
+    fn arg(&self) -> &str {
+        self.0.to_str().expect("a UTF-8 temporary path")
+    }
+    fn read(&self) -> String {
+        std::fs::read_to_string(&self.0)
+            .unwrap_or_else(|e| panic!("{} was not written: {e}", self.0.display()))
+    }
+    fn json(&self) -> Value {
+        serde_json::from_str(&self.read())
+            .unwrap_or_else(|e| panic!("{} is not JSON: {e}", self.0.display()))
+    }
+    fn exists(&self) -> bool {
+        Path::new(&self.0).exists()
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` is not a number: {}", v[key]))
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect()
+}
+
+/// A matrix `rows × cols` of numbers.
+fn matrix(v: &Value, key: &str, rows: usize, cols: usize) -> Vec<Vec<f64>> {
+    let m: Vec<Vec<f64>> = v[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("`{key}` is not an array"))
+        .iter()
+        .map(numbers)
+        .collect();
+    assert_eq!(m.len(), rows, "`{key}` rows");
+    assert!(
+        m.iter().all(|r| r.len() == cols),
+        "`{key}` is not {rows} × {cols}"
+    );
+    m
+}
+
+fn has_keys(v: &Value, keys: &[&str]) {
+    for k in keys {
+        assert!(v.get(k).is_some(), "the JSON has no `{k}`: {v}");
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+// ---------------------------------------------------------------------------
+
+#[test]
+fn list_shows_every_problem_file() {
+    let r = dmoc(&["list"]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    println!("{}", r.stdout);
+    for key in ["pendulum", "double_pendulum", "cartpole", "rigid_body"] {
+        assert!(
+            r.stdout
+                .lines()
+                .any(|l| l.split_whitespace().next() == Some(key)),
+            "`{key}` missing from\n{}",
+            r.stdout
+        );
+    }
+}
+
+/// The rows of a CSV file: header and numbers.
+fn read_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or_else(|_| panic!("`{x}` in `{l}`")))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn simulate_writes_the_trajectory_with_its_nearly_constant_energy() {
+    // The exact command of the README: the default start hangs at rest, so
+    // nothing moves; from θ = 2 the pendulum swings through ±2 rad.
+    for extra in [&[][..], &["--q0", "2.0"][..]] {
+        let out = TempFile::new("simulate.csv");
+        let mut args = vec![
+            "simulate",
+            "pendulum",
+            "--steps",
+            "1000",
+            "--dt",
+            "0.01",
+            "--out",
+            out.arg(),
+        ];
+        args.extend_from_slice(extra);
+        let r = dmoc(&args);
+        assert_eq!(r.code, 0, "{}", r.describe());
+        let (header, rows) = read_csv(&out.read());
+        assert_eq!(header, ["t", "theta", "theta_dot", "energy"]);
+        assert_eq!(rows.len(), 1001);
+        assert!(rows.iter().all(|r| r.len() == 4));
+        assert!((rows[1000][0] - 10.0).abs() < 1e-9, "t ends at 10 s");
+        let e: Vec<f64> = rows.iter().map(|r| r[3]).collect();
+        let (lo, hi) = e
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let variation = (hi - lo) / e[0].abs();
+        let swing = rows.iter().map(|r| r[1].abs()).fold(0.0, f64::max);
+        println!(
+            "simulate {extra:?}: energy {:.6} varies by {variation:.3e} relative; max |theta| {swing:.4}",
+            e[0]
+        );
+        assert!(variation < 1e-3, "energy varies by {variation:e}");
+        if !extra.is_empty() {
+            assert!(
+                swing > 1.99 && rows.iter().any(|r| r[1] < -1.9),
+                "it swings"
+            );
+        }
+    }
+}
+
+#[test]
+fn solve_writes_the_result_as_json_and_the_trajectory_as_csv() {
+    let (json, csv) = (TempFile::new("R.json"), TempFile::new("T.csv"));
+    let r = dmoc(&["solve", "pendulum", "--out", json.arg(), "--csv", csv.arg()]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    println!("{}", r.stdout.trim());
+    let v = json.json();
+    has_keys(
+        &v,
+        &[
+            "status",
+            "objective",
+            "iterations",
+            "h",
+            "t",
+            "q",
+            "u",
+            "primal_infeasibility",
+            "dual_infeasibility",
+            "solve_seconds",
+            "coordinates",
+            "controls",
+        ],
+    );
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["coordinates"], serde_json::json!(["theta"]));
+    assert_eq!(v["controls"], serde_json::json!(["tau"]));
+    let n = 50; // the default instance
+    let q = matrix(&v, "q", n, 1);
+    let u = matrix(&v, "u", n, 1);
+    let t = numbers(&v["t"]);
+    let h = num(&v, "h");
+    assert_eq!(t.len(), n);
+    assert!(rel(h, 5.0 / 49.0) < 1e-14);
+    assert!(num(&v, "objective") > 0.0 && num(&v, "iterations") >= 1.0);
+    assert!(num(&v, "primal_infeasibility") <= 1e-8);
+    assert!(num(&v, "solve_seconds") >= 0.0);
+    assert_eq!(q[0][0], 0.0);
+    assert!((q[n - 1][0] - std::f64::consts::PI).abs() < 1e-12);
+    let (header, rows) = read_csv(&csv.read());
+    assert_eq!(header, ["t", "theta", "tau"]);
+    assert_eq!(rows.len(), n);
+    for k in 0..n {
+        assert_eq!(
+            rows[k],
+            [t[k], q[k][0], u[k][0]],
+            "CSV row {k} is the JSON's node {k}"
+        );
+    }
+}
+
+#[test]
+fn solve_honours_nodes_duration_and_parameters() {
+    let json = TempFile::new("R.json");
+    let r = dmoc(&[
+        "solve",
+        "pendulum",
+        "--nodes",
+        "30",
+        "--duration",
+        "4",
+        "--param",
+        "tau_max=3",
+        "--out",
+        json.arg(),
+    ]);
+    println!("{}", r.stdout.trim());
+    let v = json.json();
+    // Whether this ends optimal depends on the local solve; the exit code must say which.
+    assert_eq!(r.code == 0, v["status"] == "optimal", "{}", r.describe());
+    assert!(r.code == 0 || r.code == 1, "{}", r.describe());
+    matrix(&v, "q", 30, 1);
+    matrix(&v, "u", 30, 1);
+    assert!(rel(num(&v, "h"), 4.0 / 29.0) < 1e-14);
+    assert!(rel(num(&v, "duration"), 4.0) < 1e-14);
+    assert_eq!(num(&v["params"], "tau_max"), 3.0);
+    let peak = matrix(&v, "u", 30, 1)
+        .iter()
+        .map(|u| u[0].abs())
+        .fold(0.0, f64::max);
+    assert!(peak <= 3.0 + 1e-9, "|tau| = {peak} > 3");
+
+    // A parameter reaches the system: with --param l=0.5 the result records it.
+    let json = TempFile::new("R.json");
+    let r = dmoc(&["solve", "pendulum", "--param", "l=0.5", "--out", json.arg()]);
+    assert!(r.code == 0 || r.code == 1, "{}", r.describe());
+    assert_eq!(num(&json.json()["params"], "l"), 0.5);
+}
+
+#[test]
+fn verbose_prints_the_iteration_log_to_stderr() {
+    let r = dmoc(&["solve", "cartpole", "--verbose"]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    assert!(r.stderr.contains("dmoc SQP:"), "{}", r.describe());
+    assert!(r.stderr.lines().any(|l| l.trim_start().starts_with("iter")));
+    assert!(r.stderr.contains("status: optimal"), "{}", r.describe());
+    let lines = r
+        .stderr
+        .lines()
+        .filter(|l| {
+            l.split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<usize>().is_ok())
+        })
+        .count();
+    assert!(lines >= 2, "iteration lines: {lines}\n{}", r.stderr);
+    assert!(!r.stdout.contains("dmoc SQP:"), "the log is not on stdout");
+    let quiet = dmoc(&["solve", "cartpole"]);
+    assert!(!quiet.stderr.contains("dmoc SQP:"), "{}", quiet.describe());
+}
+
+#[test]
+fn bad_command_lines_exit_2_with_a_message() {
+    let r = dmoc(&["solve", "pendulm"]);
+    println!("unknown problem: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("pendulm"));
+    for key in ["pendulum", "double_pendulum", "cartpole", "rigid_body"] {
+        assert!(r.stderr.contains(key), "{}", r.describe());
+    }
+
+    let r = dmoc(&["solve", "pendulum", "--param", "nosuch=1"]);
+    println!("unknown parameter: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(
+        r.stderr.contains("nosuch") && r.stderr.contains("tau_max"),
+        "{}",
+        r.describe()
+    );
+
+    let r = dmoc(&["solve", "pendulum", "--param", "l=abc"]);
+    println!("non-numeric parameter: {}", r.stderr.trim());
+    assert_ne!(r.code, 0, "{}", r.describe());
+    assert!(r.stderr.contains("abc"), "{}", r.describe());
+
+    let r = dmoc(&["solve", "pendulum", "--nodes", "1"]);
+    println!("one node: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("--nodes"), "{}", r.describe());
+
+    let r = dmoc(&["solve", "pendulum", "--duration", "-1"]);
+    assert_ne!(r.code, 0, "{}", r.describe());
+}
+
+#[test]
+fn malformed_instance_files_exit_2_naming_the_file_and_the_key() {
+    let good = "[params]\ntau_max = 3.0\n[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\
+                [end]\nq = [3.141592653589793]\nqdot = [0.0]\n";
+    let cases = [
+        (
+            good.replace("nodes = 50\n", "nodes = 50\nspeed = 3\n"),
+            "[time] speed",
+        ),
+        (
+            good.replace("q = [0.0]\nqdot", "q = [0.0, 1.0]\nqdot"),
+            "[start] q",
+        ),
+        (
+            good.replace("duration = 5.0", "duration = nan"),
+            "[time] duration",
+        ),
+        (
+            good.replace("tau_max = 3.0", "length = 2"),
+            "[params] length",
+        ),
+        (
+            good.replace("[end]\nq = [3.141592653589793]", "[end]\nnose = [0, 1]"),
+            "[end] nose",
+        ),
+    ];
+    // The unmodified file solves.
+    let f = TempFile::with_text("good.toml", good);
+    let r = dmoc(&["solve", "pendulum", f.arg()]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    for (text, key) in cases {
+        assert_ne!(text, good);
+        let f = TempFile::with_text("bad.toml", &text);
+        let r = dmoc(&["solve", "pendulum", f.arg()]);
+        println!("{key}: {}", r.stderr.trim());
+        assert_eq!(r.code, 2, "{}", r.describe());
+        assert!(
+            r.stderr.contains(f.arg()),
+            "the file is named: {}",
+            r.describe()
+        );
+        assert!(r.stderr.contains(key), "`{key}` is named: {}", r.describe());
+    }
+    // Well-formed, but the cart starts off its track (|x| ≤ 2).
+    let f = TempFile::with_text(
+        "off_track.toml",
+        "[time]\nduration = 2.0\nnodes = 50\n[start]\nq = { x = 3.0, theta = 0.0 }\n\
+         qdot = { x = 0.0, theta = 0.0 }\n[end]\nq = { x = 1.0, theta = 3.141592653589793 }\n",
+    );
+    let r = dmoc(&["solve", "cartpole", f.arg()]);
+    println!("off the track: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("start `x`"), "{}", r.describe());
+
+    let r = dmoc(&["solve", "pendulum", "/nonexistent/dmoc-instance.toml"]);
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("/nonexistent/dmoc-instance.toml"));
+}
+
+#[test]
+fn a_solve_that_does_not_end_optimal_exits_1_and_still_writes_its_result() {
+    // Two iterations are not enough for the swing-up.
+    let inst = TempFile::with_text(
+        "limit.toml",
+        "[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\
+         [end]\nq = [3.141592653589793]\nqdot = [0.0]\n[solver]\nmax_iterations = 2\n",
+    );
+    let json = TempFile::new("R.json");
+    let r = dmoc(&["solve", "pendulum", inst.arg(), "--out", json.arg()]);
+    println!("max_iterations = 2: {}", r.stdout.trim());
+    assert_eq!(r.code, 1, "{}", r.describe());
+    let v = json.json();
+    assert_eq!(v["status"], "iteration_limit");
+    assert_eq!(num(&v, "iterations"), 2.0);
+    matrix(&v, "q", 50, 1);
+
+    // |tau| ≤ 0.01 N m cannot swing the pendulum up in 5 s: the work
+    // ∫ τ θ̇ dt ≤ τ_max ∫ |θ̇| dt is far below the 2 m g l = 19.6 J needed.
+    let json = TempFile::new("R.json");
+    let r = dmoc(&[
+        "solve",
+        "pendulum",
+        "--param",
+        "tau_max=0.01",
+        "--out",
+        json.arg(),
+    ]);
+    println!("tau_max = 0.01: {}", r.stdout.trim());
+    assert_eq!(r.code, 1, "{}", r.describe());
+    let v = json.json();
+    assert_ne!(v["status"], "optimal");
+    assert!(num(&v, "primal_infeasibility") > 1.0);
+}
+
+#[test]
+fn check_confirms_the_exact_derivatives() {
+    let r = dmoc(&["check", "pendulum"]);
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    assert!(r.stdout.contains("pendulum"));
+}
+
+#[test]
+fn fish_body_prints_the_constants_of_an_ellipsoid() {
+    let r = dmoc(&["fish", "body", "--semi-axes", "4.105,0.399,0.851", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let v: Value = serde_json::from_str(&r.stdout).expect("JSON on stdout");
+    let mass = num(&v, "mass");
+    let m = numbers(&v["effective_mass"]);
+    println!("mass {mass}, effective mass {m:?}");
+    assert!((mass - 5.84).abs() < 0.005, "mass {mass}");
+    assert_eq!(m.len(), 3);
+    for (got, paper) in m.iter().zip([6.04, 17.3, 8.39]) {
+        assert!(rel(*got, paper) < 0.005, "effective mass {got} vs {paper}");
+    }
+    let table = dmoc(&["fish", "body", "--semi-axes", "4.105,0.399,0.851"]);
+    assert_eq!(table.code, 0, "{}", table.describe());
+    assert!(!table.stdout.trim().is_empty());
+
+    let r = dmoc(&["fish", "body", "--semi-axes", "1,2"]);
+    println!("two semi-axes: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("semi-axes"), "{}", r.describe());
+}
+
+const FISH_KEYS: &[&str] = &[
+    "status",
+    "objective",
+    "cost",
+    "iterations",
+    "h",
+    "duration",
+    "t",
+    "q",
+    "u",
+    "final_qdot",
+    "primal_infeasibility",
+    "dual_infeasibility",
+    "solve_seconds",
+];
+
+#[test]
+fn fish_strike_from_the_straight_line_guess_reaches_its_optimum() {
+    let (json, svg) = (TempFile::new("R.json"), TempFile::new("P.svg"));
+    let r = dmoc(&[
+        "fish",
+        "strike",
+        "--multistart",
+        "1",
+        "--guess",
+        "linear",
+        "--out",
+        json.arg(),
+        "--plot",
+        svg.arg(),
+    ]);
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let v = json.json();
+    has_keys(&v, FISH_KEYS);
+    assert_eq!(v["status"], "optimal");
+    matrix(&v, "q", 40, 6);
+    matrix(&v, "u", 40, 6);
+    assert_eq!(numbers(&v["t"]).len(), 40);
+    assert_eq!(numbers(&v["final_qdot"]).len(), 6);
+    assert!(rel(num(&v, "duration"), 0.6333) < 1e-12);
+    assert!(rel(num(&v, "h"), 0.6333 / 39.0) < 1e-12);
+    let objective = num(&v, "objective");
+    println!("straight-line guess: objective {objective:.6}");
+    assert!(rel(objective, 45055.7234) < 1e-6, "objective {objective}");
+    assert!(rel(num(&v, "cost"), objective) < 1e-12);
+    let plot = svg.read();
+    assert!(
+        plot.contains("<svg") && plot.contains("Euler angles"),
+        "the plot"
+    );
+}
+
+#[test]
+fn fish_strike_by_default_reaches_the_best_known_optimum() {
+    let json = TempFile::new("R.json");
+    let r = dmoc(&["fish", "strike", "--out", json.arg()]);
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let v = json.json();
+    has_keys(&v, FISH_KEYS);
+    assert_eq!(v["status"], "optimal");
+    let cost = num(&v, "cost");
+    println!("default multistart: cost {cost:.6}");
+    assert!((cost - 43745.18).abs() < 0.01, "cost {cost}");
+}
+
+#[test]
+fn fish_strike_rejects_a_body_with_a_negative_semi_axis() {
+    let inst = TempFile::with_text(
+        "fish.toml",
+        "[body]\nsemi_axes = [1, -1, 1]\n[time]\nduration = 0.6333\nnodes = 40\n\
+         [start]\nq = [0.0, 0.0, 0.0, 0.0, 0.15, 0.0]\n\
+         qdot = [9.887710779360422, 0.0, -1.494381324735992, 0.0, 0.0, 0.0]\n\
+         [end]\nq = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]\n",
+    );
+    let json = TempFile::new("R.json");
+    let r = dmoc(&["fish", "strike", inst.arg(), "--out", json.arg()]);
+    println!("negative semi-axis: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("[body] semi_axes"), "{}", r.describe());
+    assert!(r.stderr.contains(inst.arg()), "{}", r.describe());
+    assert!(!json.exists(), "no result for bad input");
+    // The same file with a valid body solves.
+    let ok = TempFile::with_text(
+        "fish.toml",
+        &inst.read().replace("[1, -1, 1]", "[4.105, 0.399, 0.851]"),
+    );
+    let r = dmoc(&[
+        "fish",
+        "strike",
+        ok.arg(),
+        "--multistart",
+        "1",
+        "--guess",
+        "linear",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+}

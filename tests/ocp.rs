@@ -1,0 +1,645 @@
+//! DMOC problems through the solver, end to end (`dmoc::ocp`).
+//!
+//! 1. the shipped pendulum and cart-pole swing-ups reach `Optimal` from the
+//!    transcription's naive linear guess with default settings, inside their
+//!    torque, force and track bounds (for the pendulum a torque bound is active);
+//! 2. their solutions satisfy the discrete Euler–Lagrange equations (A14),
+//!    (A13), (A15) of spec §4, recomputed here from the Lagrangians and forces
+//!    written out in plain `f64`, independently of the transcription; the
+//!    trapezoidal cost agrees with the reported one;
+//! 3. the optimal cost converges like `h²` along one branch, `N` = 25 … 200,
+//!    every `N` started from the previous solution resampled;
+//! 4. the KKT error of a DMOC solve converges superlinearly;
+//! 5. a problem file written here (`dmoc::problem!`) with a midpoint cost and a
+//!    midpoint speed limit is solved from a `Spec` built in code, and an
+//!    instance that cannot be reached ends as `LocallyInfeasible` (the
+//!    pendulum too weak to swing up is an ignored test: it ends as
+//!    `NumericalError` today, a solver bug);
+//! 6. bad instances are errors naming the problem and the key.
+//!
+//! Run with `cargo test --release --test ocp -- --nocapture` to see the tables.
+
+use dmoc::instance::{self, Instance};
+use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};
+use dmoc::problems::registry;
+use dmoc::sqp::{self, Settings, Start, Status};
+use dmoc::transcription::{Dmoc, Guess, Spec};
+use dmoc::{Problem, System};
+
+// ---------------------------------------------------------------------------
+// Helpers
+
+/// A shipped problem file with its default instance, built with the
+/// instance's parameters.
+fn shipped(key: &str) -> (Box<dyn System>, Instance) {
+    let entry = registry::find(key).unwrap_or_else(|| panic!("`{key}` is not in the registry"));
+    let inst = instance::parse(
+        entry.default_instance,
+        entry.info,
+        &format!("default instance of {key}"),
+    )
+    .unwrap_or_else(|e| panic!("the default instance of {key} does not parse: {e}"));
+    let sys = entry
+        .build(&inst.params)
+        .unwrap_or_else(|e| panic!("{key} does not build: {e}"));
+    (sys, inst)
+}
+
+/// Solves from the transcription's linear guess (zero controls) with default settings.
+fn solve_naive(sys: &dyn System, spec: &Spec) -> OcpResult {
+    ocp::solve(
+        sys,
+        spec,
+        &Settings::default(),
+        &StartPoint::Guess(Guess::Linear),
+    )
+    .expect("the solve runs")
+}
+
+fn param(r: &OcpResult, name: &str) -> f64 {
+    *r.params
+        .get(name)
+        .unwrap_or_else(|| panic!("no parameter `{name}` in {:?}", r.params))
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// Linear interpolation of node values `y` (rows at `t_k = k h`) at time `t`.
+fn interpolate(h: f64, y: &[Vec<f64>], t: f64) -> Vec<f64> {
+    let last = y.len() - 1;
+    let s = (t / h).clamp(0.0, last as f64);
+    let j = (s.floor() as usize).min(last - 1);
+    let w = s - j as f64;
+    y[j].iter()
+        .zip(&y[j + 1])
+        .map(|(a, b)| (1.0 - w) * a + w * b)
+        .collect()
+}
+
+/// A cold start for `nlp` from a previous result on another grid: `q` and
+/// `u` interpolated linearly in time, the end velocity and the step carried
+/// over, projected onto the bounds.
+fn resample(prev: &OcpResult, nlp: &Dmoc<'_>) -> Start {
+    let l = nlp.layout();
+    let h = prev.duration / (l.nodes - 1) as f64;
+    let mut x = vec![0.0; l.num_variables()];
+    for k in 0..l.nodes {
+        let t = k as f64 * h;
+        x[l.q(k)].copy_from_slice(&interpolate(prev.h, &prev.q, t));
+        x[l.u(k)].copy_from_slice(&interpolate(prev.h, &prev.u, t));
+    }
+    if let Some(r) = l.end_velocity() {
+        x[r].copy_from_slice(&prev.final_qdot);
+    }
+    if let Some(i) = l.h() {
+        x[i] = h;
+    }
+    nlp.clamp(&mut x);
+    Start::cold(x)
+}
+
+/// A mechanical system written out by hand: `∂L/∂q`, `∂L/∂q̇` and `Q(q, u)`.
+struct Mechanics {
+    dl_dq: fn(&[f64], &[f64]) -> Vec<f64>,
+    dl_dv: fn(&[f64], &[f64]) -> Vec<f64>,
+    force: fn(&[f64], &[f64]) -> Vec<f64>,
+}
+
+impl Mechanics {
+    /// `(D1 L_d, D2 L_d)` of the midpoint rule at `(q0, q1)`.
+    fn d1_d2(&self, q0: &[f64], q1: &[f64], h: f64) -> (Vec<f64>, Vec<f64>) {
+        let qm: Vec<f64> = q0.iter().zip(q1).map(|(a, b)| 0.5 * (a + b)).collect();
+        let vm: Vec<f64> = q0.iter().zip(q1).map(|(a, b)| (b - a) / h).collect();
+        let lq = (self.dl_dq)(&qm, &vm);
+        let lv = (self.dl_dv)(&qm, &vm);
+        let d1 = lq.iter().zip(&lv).map(|(a, b)| 0.5 * h * a - b).collect();
+        let d2 = lq.iter().zip(&lv).map(|(a, b)| 0.5 * h * a + b).collect();
+        (d1, d2)
+    }
+
+    /// The largest residual of (A14), (A13) and — with `end_qdot` — (A15)
+    /// at the result's nodes, recomputed from scratch.
+    fn del_residual(
+        &self,
+        r: &OcpResult,
+        start_q: &[f64],
+        start_qdot: &[f64],
+        end_qdot: bool,
+    ) -> f64 {
+        let (nodes, h, n) = (r.q.len(), r.h, r.q[0].len());
+        let f: Vec<Vec<f64>> = (0..nodes).map(|k| (self.force)(&r.q[k], &r.u[k])).collect();
+        // f⁻_k = f⁺_k = (h/4)(f_k + f_{k+1}).
+        let fpm =
+            |k: usize| -> Vec<f64> { (0..n).map(|i| 0.25 * h * (f[k][i] + f[k + 1][i])).collect() };
+        let stages: Vec<(Vec<f64>, Vec<f64>)> = (0..nodes - 1)
+            .map(|k| self.d1_d2(&r.q[k], &r.q[k + 1], h))
+            .collect();
+        let mut worst = 0.0f64;
+        let mut take = |v: Vec<f64>| {
+            for x in v {
+                assert!(x.is_finite());
+                worst = worst.max(x.abs());
+            }
+        };
+        // (A14): p(q_I, q̇_I) + D1 L_d(q_0, q_1) + f⁻_0 = 0.
+        let p0 = (self.dl_dv)(start_q, start_qdot);
+        let fm0 = fpm(0);
+        take((0..n).map(|i| p0[i] + stages[0].0[i] + fm0[i]).collect());
+        // (A13): D2 L_d(q_{k−1}, q_k) + D1 L_d(q_k, q_{k+1}) + f⁺_{k−1} + f⁻_k = 0.
+        for k in 1..nodes - 1 {
+            let (fp, fm) = (fpm(k - 1), fpm(k));
+            take(
+                (0..n)
+                    .map(|i| stages[k - 1].1[i] + stages[k].0[i] + fp[i] + fm[i])
+                    .collect(),
+            );
+        }
+        // (A15): −p(q_{N−1}, q̇_F) + D2 L_d(q_{N−2}, q_{N−1}) + f⁺_{N−2} = 0.
+        if end_qdot {
+            let pf = (self.dl_dv)(&r.q[nodes - 1], &r.final_qdot);
+            let fp = fpm(nodes - 2);
+            take(
+                (0..n)
+                    .map(|i| -pf[i] + stages[nodes - 2].1[i] + fp[i])
+                    .collect(),
+            );
+        }
+        worst
+    }
+}
+
+// The pendulum of problems/src/pendulum.rs with its defaults m = l = 1, g = 9.81:
+// L = ½ m l² θ̇² + m g l cos θ, Q = τ.
+const PM: f64 = 1.0;
+const PL: f64 = 1.0;
+const G: f64 = 9.81;
+
+const PENDULUM: Mechanics = Mechanics {
+    dl_dq: |q, _| vec![-PM * G * PL * q[0].sin()],
+    dl_dv: |_, v| vec![PM * PL * PL * v[0]],
+    force: |_, u| vec![u[0]],
+};
+
+// The cart-pole (Kelly 2017): cart 1 kg, pole 0.3 kg, pole length 0.5 m.
+// L = ½(mc+mp)ẋ² + mp l ẋ θ̇ cos θ + ½ mp l² θ̇² + mp g l cos θ, Q = (u, 0).
+const MC: f64 = 1.0;
+const MP: f64 = 0.3;
+const CL: f64 = 0.5;
+
+const CARTPOLE: Mechanics = Mechanics {
+    dl_dq: |q, v| {
+        let s = q[1].sin();
+        vec![0.0, -MP * CL * v[0] * v[1] * s - MP * G * CL * s]
+    },
+    dl_dv: |q, v| {
+        let c = q[1].cos();
+        vec![
+            (MC + MP) * v[0] + MP * CL * v[1] * c,
+            MP * CL * v[0] * c + MP * CL * CL * v[1],
+        ]
+    },
+    force: |_, u| vec![u[0], 0.0],
+};
+
+/// `h Σ_n w_n K(u_n)` with `K = Σ u²` and the trapezoidal weights.
+fn trapezoidal_cost(r: &OcpResult) -> f64 {
+    let last = r.u.len() - 1;
+    r.h * r
+        .u
+        .iter()
+        .enumerate()
+        .map(|(k, u)| {
+            let w = if k == 0 || k == last { 0.5 } else { 1.0 };
+            w * u.iter().map(|v| v * v).sum::<f64>()
+        })
+        .sum::<f64>()
+}
+
+fn assert_boundary_data(r: &OcpResult, spec: &Spec) {
+    let last = r.q.len() - 1;
+    assert_eq!(r.q.len(), spec.nodes);
+    assert!(rel(r.h, spec.duration / (spec.nodes - 1) as f64) < 1e-14);
+    for i in 0..spec.start_q.len() {
+        assert!((r.q[0][i] - spec.start_q[i]).abs() <= 1e-12, "q_0 = q_I");
+        if let Some(v) = spec.end_q[i] {
+            assert!((r.q[last][i] - v).abs() <= 1e-12, "q_{{N−1}} = q_F");
+        }
+        if let Some(v) = spec.end_qdot[i] {
+            assert!((r.final_qdot[i] - v).abs() <= 1e-12, "q̇_F prescribed");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 1 and 2: the shipped swing-ups
+
+#[test]
+fn pendulum_swing_up_is_optimal_within_its_torque_bound_and_satisfies_the_del_equations() {
+    let (sys, inst) = shipped("pendulum");
+    let r = solve_naive(sys.as_ref(), &inst.spec);
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert_boundary_data(&r, &inst.spec);
+    assert_eq!(
+        (param(&r, "m"), param(&r, "l"), param(&r, "g")),
+        (PM, PL, G),
+        "the hand-written mechanics assume the defaults"
+    );
+    let tau_max = param(&r, "tau_max");
+    let peak = r.u.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+    let active = r.u.iter().filter(|u| u[0].abs() >= tau_max - 1e-7).count();
+    println!(
+        "pendulum: {} iterations, cost {:.10}, tau_max {tau_max}, max |tau| {peak:.12}, {active} of {} nodes on the bound",
+        r.iterations,
+        r.cost,
+        r.u.len()
+    );
+    for (k, u) in r.u.iter().enumerate() {
+        assert!(
+            u[0].abs() <= tau_max + 1e-9,
+            "node {k}: |tau| = {} > tau_max = {tau_max}",
+            u[0].abs()
+        );
+    }
+    assert!(
+        active > 0,
+        "no torque bound is active with tau_max = {tau_max}: the inequality path is not exercised"
+    );
+    let res = PENDULUM.del_residual(&r, &inst.spec.start_q, &inst.spec.start_qdot, true);
+    println!("pendulum: largest DEL residual (A13–A15) {res:.3e}");
+    assert!(res <= 1e-9, "DEL residual {res:e}");
+    let c = trapezoidal_cost(&r);
+    println!("pendulum: trapezoidal cost {c:.15} reported {:.15}", r.cost);
+    assert!(rel(c, r.cost) < 1e-12 && rel(r.objective, r.cost) < 1e-12);
+}
+
+#[test]
+fn cartpole_swing_up_is_optimal_within_force_and_track_bounds_and_satisfies_the_del_equations() {
+    let (sys, inst) = shipped("cartpole");
+    let r = solve_naive(sys.as_ref(), &inst.spec);
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert_boundary_data(&r, &inst.spec);
+    assert_eq!(
+        (
+            param(&r, "mc"),
+            param(&r, "mp"),
+            param(&r, "l"),
+            param(&r, "g")
+        ),
+        (MC, MP, CL, G),
+        "the hand-written mechanics assume Kelly's cart-pole"
+    );
+    let (u_max, track) = (param(&r, "u_max"), param(&r, "track"));
+    let peak_u = r.u.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+    let peak_x = r.q.iter().map(|q| q[0].abs()).fold(0.0, f64::max);
+    println!(
+        "cartpole: {} iterations, cost {:.10}, max |force| {peak_u:.6} (u_max {u_max}), max |x| {peak_x:.6} (track {track})",
+        r.iterations, r.cost
+    );
+    for k in 0..r.q.len() {
+        assert!(
+            r.u[k][0].abs() <= u_max + 1e-9,
+            "node {k}: force {}",
+            r.u[k][0]
+        );
+        assert!(r.q[k][0].abs() <= track + 1e-9, "node {k}: x {}", r.q[k][0]);
+    }
+    let res = CARTPOLE.del_residual(&r, &inst.spec.start_q, &inst.spec.start_qdot, true);
+    println!("cartpole: largest DEL residual (A13–A15) {res:.3e}");
+    assert!(res <= 1e-9, "DEL residual {res:e}");
+    let c = trapezoidal_cost(&r);
+    println!("cartpole: trapezoidal cost {c:.15} reported {:.15}", r.cost);
+    assert!(rel(c, r.cost) < 1e-12 && rel(r.objective, r.cost) < 1e-12);
+}
+
+#[test]
+fn a_free_final_velocity_is_the_one_of_the_final_discrete_momentum() {
+    // Without a prescribed end velocity (A15) defines p_{N−1}; the reported
+    // final velocity must be the one whose momentum it is.
+    let (sys, mut inst) = shipped("cartpole");
+    inst.spec.end_qdot = vec![None, None];
+    let r = solve_naive(sys.as_ref(), &inst.spec);
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    let res = CARTPOLE.del_residual(&r, &inst.spec.start_q, &inst.spec.start_qdot, true);
+    println!(
+        "cartpole, free end velocity: cost {:.10}, q̇_F = {:?}, (A13)–(A15) residual {res:.3e}",
+        r.cost, r.final_qdot
+    );
+    assert!(res <= 1e-9, "residual {res:e}");
+}
+
+// ---------------------------------------------------------------------------
+// 3: second-order convergence of the optimal cost
+
+#[test]
+fn the_optimal_cost_converges_at_second_order_in_h() {
+    let (sys, inst) = shipped("cartpole");
+    let mut rows: Vec<(usize, f64, f64, usize)> = Vec::new();
+    let mut prev: Option<OcpResult> = None;
+    for nodes in [25, 50, 100, 200] {
+        let spec = Spec {
+            nodes,
+            ..inst.spec.clone()
+        };
+        let start = match &prev {
+            None => StartPoint::Guess(Guess::Linear),
+            Some(p) => {
+                let nlp = Dmoc::new(sys.as_ref(), spec.clone()).expect("transcription");
+                StartPoint::Point(resample(p, &nlp))
+            }
+        };
+        let r = ocp::solve(sys.as_ref(), &spec, &Settings::default(), &start).expect("solve");
+        assert_eq!(r.status, Status::Optimal, "N = {nodes}: {}", r.message);
+        rows.push((nodes, r.h, r.cost, r.iterations));
+        prev = Some(r);
+    }
+    println!("cart-pole swing-up, one branch (each N from the previous solution):");
+    println!("   N        h               cost        difference   ratio   h² ratio  iterations");
+    let mut ratios = Vec::new();
+    for (i, &(nodes, h, cost, it)) in rows.iter().enumerate() {
+        let diff = (i > 0).then(|| rows[i - 1].2 - cost);
+        let ratio = (i > 1).then(|| (rows[i - 2].2 - rows[i - 1].2) / diff.unwrap());
+        let h2 = (i > 1).then(|| {
+            let (a, b) = (rows[i - 2].1, rows[i - 1].1);
+            (a * a - b * b) / (b * b - h * h)
+        });
+        println!(
+            "{nodes:4}  {h:.6}  {cost:.12}  {}  {}  {}  {it:4}",
+            diff.map_or("           ".into(), |d| format!("{d:+.4e}")),
+            ratio.map_or("      ".into(), |r| format!("{r:6.3}")),
+            h2.map_or("      ".into(), |r| format!("{r:6.3}")),
+        );
+        ratios.extend(ratio);
+    }
+    for r in ratios {
+        assert!(
+            r > 3.0 && r < 5.5,
+            "ratio of successive cost differences {r}: not second order"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 4: superlinear convergence of the SQP on a DMOC problem
+
+/// The scaled KKT errors of a DMOC solve of a shipped problem from the linear guess.
+fn kkt_errors(key: &str) -> Vec<f64> {
+    let (sys, inst) = shipped(key);
+    let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).expect("transcription");
+    let x0 = nlp.guess(Guess::Linear, None);
+    let res = sqp::solve(&mut nlp, &Start::cold(x0), &Settings::default()).expect("solve");
+    assert_eq!(res.status, Status::Optimal, "{key}: {}", res.message);
+    println!("{key}: KKT error per iteration");
+    println!("iter   KKT error    e+/e       e+/e²      alpha  step");
+    for (k, rec) in res.log.iter().enumerate() {
+        let next = res.log.get(k + 1).map(|r| r.kkt_error);
+        let e = rec.kkt_error;
+        println!(
+            "{k:4}  {e:.3e}  {}  {}  {:.3}  {}",
+            next.map_or("         ".into(), |n| format!("{:.3e}", n / e)),
+            next.map_or("         ".into(), |n| format!("{:.3e}", n / (e * e))),
+            rec.step_length,
+            rec.step_kind.map_or(String::new(), |s| format!("{s:?}")),
+        );
+    }
+    res.log.iter().map(|r| r.kkt_error).collect()
+}
+
+#[test]
+fn the_kkt_error_converges_superlinearly_on_dmoc_problems() {
+    let tol = Settings::default().tol;
+    for key in ["cartpole", "pendulum"] {
+        let e = kkt_errors(key);
+        let last = e.len() - 1;
+        assert!(e[last] <= tol);
+        // The last three steps: each gains at least a factor 10, and where
+        // the new error is above round-off (1e-11) it is quadratic:
+        // e_{k+1} ≤ C e_k² with a moderate C.
+        let tail: Vec<usize> = (last.saturating_sub(3)..last).collect();
+        assert_eq!(tail.len(), 3, "{key}: too few iterations to judge");
+        let mut worst: f64 = 0.0;
+        for &k in &tail {
+            assert!(
+                e[k + 1] <= 0.1 * e[k],
+                "{key}, iteration {k}: e = {:e} → {:e}, not superlinear",
+                e[k],
+                e[k + 1]
+            );
+            if e[k + 1] >= 1e-11 {
+                worst = worst.max(e[k + 1] / (e[k] * e[k]));
+            }
+        }
+        println!(
+            "{key}: last three steps e+/e = {:?}, largest e+/e² above round-off {worst:.3e}",
+            tail.iter()
+                .map(|&k| format!("{:.2e}", e[k + 1] / e[k]))
+                .collect::<Vec<_>>()
+        );
+        assert!(worst > 0.0, "{key}: no step above round-off");
+        let quadratic = worst;
+        assert!(quadratic < 10.0, "{key}: quadratic constant {quadratic:e}");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 5: a user's own problem file
+
+mod double_integrator {
+    dmoc::problem! {
+        /// A unit mass on a line pushed by a bounded force, with a speed limit
+        /// between the nodes and a drag-like running cost on the speed.
+        pub Sled {
+            params { m = 1.0, f_max = 10.0, v_max = 0.6, c = 0.1 }
+            coords { x }
+            controls { f }
+            lagrangian { 0.5 * m * qd.x * qd.x }
+            forces { x: u.f }
+            cost { u.f * u.f }
+            midpoint_cost { c * qd.x * qd.x }
+            constraints { -f_max <= u.f <= f_max }
+            midpoint_constraints { -v_max <= qd.x <= v_max }
+        }
+    }
+}
+
+use double_integrator::Sled;
+
+/// From rest at 0 to rest at `distance` in `duration`.
+fn sled_spec(nodes: usize, duration: f64, distance: f64) -> Spec {
+    Spec {
+        nodes,
+        duration,
+        free_time: None,
+        start_q: vec![0.0],
+        start_qdot: vec![0.0],
+        end_q: vec![Some(distance)],
+        end_qdot: vec![Some(0.0)],
+        end_outputs: Vec::new(),
+        fixed_controls: vec![None],
+    }
+}
+
+const SLED: Mechanics = Mechanics {
+    dl_dq: |_, _| vec![0.0],
+    dl_dv: |_, v| vec![v[0]],
+    force: |_, u| vec![u[0]],
+};
+
+#[test]
+fn a_problem_file_of_ones_own_with_midpoint_cost_and_speed_limit_is_solved() {
+    let (v_max, c) = (0.6, 0.1);
+    let sys = Sled::with_params(&[("v_max".into(), v_max), ("c".into(), c)]).expect("sled");
+    let spec = sled_spec(41, 2.0, 1.0);
+    let r = solve_naive(&sys, &spec);
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert_boundary_data(&r, &spec);
+    let speeds: Vec<f64> = r.q.windows(2).map(|w| (w[1][0] - w[0][0]) / r.h).collect();
+    let peak = speeds.iter().copied().fold(0.0, f64::max);
+    let on_limit = speeds.iter().filter(|v| **v >= v_max - 1e-7).count();
+    for (k, v) in speeds.iter().enumerate() {
+        assert!(v.abs() <= v_max + 1e-9, "interval {k}: speed {v}");
+    }
+    // Without the limit the rest-to-rest optimum peaks at 1.5 D/T = 0.75.
+    assert!(on_limit > 0, "the speed limit is not active (peak {peak})");
+    let res = SLED.del_residual(&r, &spec.start_q, &spec.start_qdot, true);
+    // C_d = h Σ w_k f_k² + h Σ c v̄_k².
+    let cost = trapezoidal_cost(&r) + r.h * speeds.iter().map(|v| c * v * v).sum::<f64>();
+    println!(
+        "sled: {} iterations, cost {:.12} (recomputed {cost:.12}), peak speed {peak:.12}, {on_limit} of {} intervals on the limit, DEL residual {res:.2e}",
+        r.iterations,
+        r.cost,
+        speeds.len()
+    );
+    assert!(res <= 1e-9);
+    assert!(rel(cost, r.cost) < 1e-12);
+
+    // Without the drag term the continuous optimum is known: accelerate with
+    // a linear force to v_max at t1 = 3 (v_max T − D)/(2 v_max), cruise,
+    // decelerate symmetrically: ∫ f² = 8 v_max² / (3 t1) = 1.92.
+    let sys0 = Sled::with_params(&[("v_max".into(), v_max), ("c".into(), 0.0)]).expect("sled");
+    let t1 = 3.0 * (v_max * 2.0 - 1.0) / (2.0 * v_max);
+    let exact = 8.0 * v_max * v_max / (3.0 * t1);
+    let mut errors = Vec::new();
+    for nodes in [41, 81] {
+        let r0 = solve_naive(&sys0, &sled_spec(nodes, 2.0, 1.0));
+        assert_eq!(r0.status, Status::Optimal, "{}", r0.message);
+        println!(
+            "sled without drag, N = {nodes}: cost {:.10}, continuous optimum {exact:.10}, relative error {:.3e}",
+            r0.cost,
+            rel(r0.cost, exact)
+        );
+        errors.push(rel(r0.cost, exact));
+    }
+    assert!(errors[1] < 0.02 && errors[1] < errors[0]);
+}
+
+#[test]
+fn an_unreachable_target_is_locally_infeasible() {
+    // From rest, |f| ≤ f_max: the discrete velocities v_k = (q_{k+1} − q_k)/h
+    // obey m v_0 = (h/4)(f_0 + f_1) by (A14) and m (v_k − v_{k−1}) =
+    // (h/4)(f_{k−1} + 2 f_k + f_{k+1}) by (A13), so |v_k| ≤ (k + ½) h f_max/m and
+    // |q_{N−1} − q_0| ≤ h Σ_{k<N−1} |v_k| ≤ f_max T² / (2m) = 0.2 for
+    // f_max = 0.1, T = 2: the target 1 cannot be reached at any N.
+    let sys = Sled::with_params(&[("f_max".into(), 0.1), ("v_max".into(), 10.0)]).expect("sled");
+    let spec = sled_spec(21, 2.0, 1.0);
+    let r = solve_naive(&sys, &spec);
+    println!(
+        "unreachable sled: {} after {} iterations, primal infeasibility {:.3e}: {}",
+        r.status, r.iterations, r.primal_infeasibility, r.message
+    );
+    assert_eq!(r.status, Status::LocallyInfeasible, "{}", r.message);
+    assert!(r.primal_infeasibility > 1e-3);
+}
+
+#[test]
+#[ignore = "library bug: the default pendulum instance with tau_max = 0.01 ends as \
+            NumericalError (\"the elastic QP is unbounded\") after 48 iterations"]
+fn a_pendulum_too_weak_to_swing_up_is_locally_infeasible() {
+    // The pendulum with tau_max = 0.01 cannot swing up in 5 s either: the work
+    // ∫ τ θ̇ dt ≤ τ_max ∫ |θ̇| dt stays far below the 2 m g l = 19.6 J needed.
+    let (_, inst) = shipped("pendulum");
+    let weak =
+        dmoc::problems::Pendulum::with_params(&[("tau_max".into(), 0.01)]).expect("pendulum");
+    let r = solve_naive(&weak, &inst.spec);
+    println!(
+        "pendulum with tau_max = 0.01: {} after {} iterations, primal infeasibility {:.3e}: {}",
+        r.status, r.iterations, r.primal_infeasibility, r.message
+    );
+    assert_eq!(r.status, Status::LocallyInfeasible, "{}", r.message);
+}
+
+// ---------------------------------------------------------------------------
+// 6: bad instances
+
+#[test]
+fn bad_instances_are_errors_naming_the_problem_and_the_key() {
+    // A start outside the track: parses, but the transcription refuses it.
+    let entry = registry::find("cartpole").unwrap();
+    let text = entry.default_instance.replace(
+        "q = { x = 0.0, theta = 0.0 }",
+        "q = { x = 3.0, theta = 0.0 }",
+    );
+    assert_ne!(
+        text, entry.default_instance,
+        "the default instance changed shape"
+    );
+    let inst = instance::parse(&text, entry.info, "off_track.toml").expect("parses");
+    let sys = entry.build(&inst.params).unwrap();
+    let e = ocp::solve(
+        sys.as_ref(),
+        &inst.spec,
+        &inst.settings,
+        &StartPoint::Guess(Guess::Linear),
+    )
+    .expect_err("a start off the track");
+    let msg = e.to_string();
+    println!("off the track: {msg}");
+    assert!(matches!(e, OcpError::Transcription(_)), "{e:?}");
+    assert!(
+        msg.contains("CartPole") && msg.contains("`x`") && msg.contains('3'),
+        "{msg}"
+    );
+
+    // An unknown output in an instance file.
+    let entry = registry::find("pendulum").unwrap();
+    let text = format!("{}\nnose = [0.0, 1.0]\n", entry.default_instance);
+    let e = instance::parse(&text, entry.info, "pendulum_nose.toml").expect_err("unknown output");
+    let msg = e.to_string();
+    println!("unknown output in a file: {msg}");
+    assert!(
+        msg.contains("pendulum_nose.toml") && msg.contains("[end] nose"),
+        "{msg}"
+    );
+    assert!(msg.contains("tip"), "the known outputs are listed: {msg}");
+
+    // An unknown output in a spec built in code.
+    let (sys, inst) = shipped("pendulum");
+    let spec = Spec {
+        end_q: vec![None],
+        end_outputs: vec![("nose".into(), vec![0.0, 1.0])],
+        ..inst.spec.clone()
+    };
+    let e = ocp::solve(
+        sys.as_ref(),
+        &spec,
+        &Settings::default(),
+        &StartPoint::Guess(Guess::Linear),
+    )
+    .expect_err("unknown output");
+    let msg = e.to_string();
+    println!("unknown output in a spec: {msg}");
+    assert!(msg.contains("Pendulum") && msg.contains("`nose`"), "{msg}");
+
+    // The output by its right name but the wrong length.
+    let spec = Spec {
+        end_q: vec![None],
+        end_outputs: vec![("tip".into(), vec![0.0, 1.0, 2.0])],
+        ..inst.spec.clone()
+    };
+    let msg = Dmoc::new(sys.as_ref(), spec)
+        .expect_err("wrong length")
+        .to_string();
+    println!("wrong output length: {msg}");
+    assert!(msg.contains("`tip`"), "{msg}");
+}

@@ -62,34 +62,31 @@ impl KktPattern {
     /// Builds the pattern of `K` for an NLP with `n` variables, `m` constraints and `structure`.
     pub fn new(n: usize, m: usize, structure: &Structure) -> Self {
         let dim = n + m;
-        let mut entries: Vec<(usize, usize)> = Vec::new(); // (col, row), row ≤ col
-        for i in 0..dim {
-            entries.push((i, i));
-        }
+        // Rows of the upper triangle, column by column (row ≤ col).
+        let mut columns: Vec<Vec<usize>> = (0..dim).map(|i| vec![i]).collect();
         for block in &structure.hessian {
             for (a, &ga) in block.iter().enumerate() {
                 for &gb in &block[a..] {
-                    entries.push((ga.max(gb), ga.min(gb)));
+                    columns[ga.max(gb)].push(ga.min(gb));
                 }
             }
         }
         for b in &structure.jacobian {
             for r in 0..b.rows {
                 for &c in &b.cols {
-                    entries.push((n + b.row0 + r, c));
+                    columns[n + b.row0 + r].push(c);
                 }
             }
         }
-        entries.sort_unstable();
-        entries.dedup();
-        let mut col_ptr = vec![0usize; dim + 1];
-        for &(c, _) in &entries {
-            col_ptr[c + 1] += 1;
+        let mut col_ptr = Vec::with_capacity(dim + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for rows in &mut columns {
+            rows.sort_unstable();
+            rows.dedup();
+            row_idx.extend_from_slice(rows);
+            col_ptr.push(row_idx.len());
         }
-        for c in 0..dim {
-            col_ptr[c + 1] += col_ptr[c];
-        }
-        let row_idx: Vec<usize> = entries.iter().map(|&(_, r)| r).collect();
         let slot = |r: usize, c: usize| -> usize {
             let (r, c) = (r.min(c), r.max(c));
             let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
@@ -275,7 +272,7 @@ impl Kkt {
             None,
             &pattern.row_idx,
         );
-        let threshold = if std::env::var("DMOC_SUPERNODAL").is_ok() {
+        let threshold = if false {
             SupernodalThreshold::FORCE_SUPERNODAL
         } else {
             SupernodalThreshold::FORCE_SIMPLICIAL

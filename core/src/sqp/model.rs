@@ -46,6 +46,8 @@ pub struct Model<'a> {
     pub con_scale: Vec<f64>,
     /// Number of NLP evaluations.
     pub evaluations: usize,
+    /// Wall-clock seconds spent in NLP evaluations.
+    pub evaluation_seconds: f64,
 }
 
 /// Everything known at one iterate (scaled).
@@ -146,6 +148,7 @@ impl<'a> Model<'a> {
             obj_scale: 1.0,
             con_scale: vec![1.0; m],
             evaluations: 0,
+            evaluation_seconds: 0.0,
         })
     }
 
@@ -192,6 +195,7 @@ impl<'a> Model<'a> {
 
     /// Scaled `f` and `c` at `x`.
     pub fn eval_fc(&mut self, x: &[f64], c: &mut [f64]) -> Result<f64, EvalError> {
+        let t0 = std::time::Instant::now();
         let mut f = 0.0;
         self.nlp.eval(
             x,
@@ -202,6 +206,7 @@ impl<'a> Model<'a> {
             },
         )?;
         self.evaluations += 1;
+        self.evaluation_seconds += t0.elapsed().as_secs_f64();
         for (ci, s) in c.iter_mut().zip(&self.con_scale) {
             *ci *= s;
         }
@@ -210,6 +215,13 @@ impl<'a> Model<'a> {
 
     /// Scaled `∇f`, Jacobian and the Hessian of `f_s + λ_sᵀ c_s` at `p.x`.
     pub fn eval_derivatives(&mut self, p: &mut Point, lambda: &[f64]) -> Result<(), EvalError> {
+        let t0 = std::time::Instant::now();
+        let result = self.eval_derivatives_inner(p, lambda);
+        self.evaluation_seconds += t0.elapsed().as_secs_f64();
+        result
+    }
+
+    fn eval_derivatives_inner(&mut self, p: &mut Point, lambda: &[f64]) -> Result<(), EvalError> {
         let lam: Vec<f64> = lambda
             .iter()
             .zip(&self.con_scale)

@@ -161,6 +161,7 @@ impl Solver {
             eprintln!("{}", super::log::header(n, m, kkt.pattern().nnz()));
         }
         let mut iteration = 0usize;
+        let mut step_seconds = 0.0;
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -192,7 +193,10 @@ impl Solver {
                 );
             }
             let current = line_search::merit(&model, &pt);
-            let step = match step::compute(&model, &pt, &ws, &mut kkt, nu, &settings) {
+            let t_step = Instant::now();
+            let computed = step::compute(&model, &pt, &ws, &mut kkt, nu, &settings);
+            step_seconds += t_step.elapsed().as_secs_f64();
+            let step = match computed {
                 Ok(s) => s,
                 Err(e) => {
                     if current.theta > 0.0
@@ -243,9 +247,7 @@ impl Solver {
             let x_size = pt.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
             if step_size <= 1e-14 * x_size {
                 // A null primal step: the subproblem only corrects the multipliers.
-                for i in 0..m {
-                    lambda[i] = step.lambda[i];
-                }
+                lambda.copy_from_slice(&step.lambda);
                 z.copy_from_slice(&step.z);
                 ws = step.working_set;
                 let last = log.last_mut().expect("a line per iteration");
@@ -351,6 +353,8 @@ impl Solver {
             kkt_error: meas.error,
             iterations: iteration,
             solve_seconds: t0.elapsed().as_secs_f64(),
+            evaluation_seconds: model.evaluation_seconds,
+            step_seconds,
             log,
             message,
         };

@@ -102,6 +102,10 @@ pub struct SolveResult {
     pub iterations: usize,
     /// Wall-clock seconds.
     pub solve_seconds: f64,
+    /// Of which in evaluations of the NLP (functions and derivatives).
+    pub evaluation_seconds: f64,
+    /// Of which in computing steps (KKT factorizations and solves, QPs).
+    pub step_seconds: f64,
     /// The iteration log.
     pub log: Vec<IterationRecord>,
     /// A sentence on why the solve ended.

@@ -12,9 +12,8 @@
 //! 4. the KKT error of a DMOC solve converges superlinearly;
 //! 5. a problem file written here (`dmoc::problem!`) with a midpoint cost and a
 //!    midpoint speed limit is solved from a `Spec` built in code, and an
-//!    instance that cannot be reached ends as `LocallyInfeasible` (the
-//!    pendulum too weak to swing up is an ignored test: it ends as
-//!    `NumericalError` today, a solver bug);
+//!    instance that cannot be reached ends as `LocallyInfeasible`, and so
+//!    does the pendulum too weak to swing up;
 //! 6. bad instances are errors naming the problem and the key.
 //!
 //! Run with `cargo test --release --test ocp -- --nocapture` to see the tables.
@@ -553,8 +552,6 @@ fn an_unreachable_target_is_locally_infeasible() {
 }
 
 #[test]
-#[ignore = "library bug: the default pendulum instance with tau_max = 0.01 ends as \
-            NumericalError (\"the elastic QP is unbounded\") after 48 iterations"]
 fn a_pendulum_too_weak_to_swing_up_is_locally_infeasible() {
     // The pendulum with tau_max = 0.01 cannot swing up in 5 s either: the work
     // ∫ τ θ̇ dt ≤ τ_max ∫ |θ̇| dt stays far below the 2 m g l = 19.6 J needed.

@@ -69,12 +69,15 @@ pub struct InstanceError {
     pub message: String,
 }
 
-struct Ctx<'a> {
-    origin: &'a str,
+/// Reads typed values out of TOML tables, with errors naming the file and the key.
+pub struct Fields<'a> {
+    /// The file, for error messages.
+    pub origin: &'a str,
 }
 
-impl Ctx<'_> {
-    fn err<T>(
+impl Fields<'_> {
+    /// See the module header.
+    pub fn err<T>(
         &self,
         key: impl Into<String>,
         message: impl Into<String>,
@@ -86,7 +89,8 @@ impl Ctx<'_> {
         })
     }
 
-    fn number(&self, key: &str, v: &Value) -> Result<f64, InstanceError> {
+    /// See the module header.
+    pub fn number(&self, key: &str, v: &Value) -> Result<f64, InstanceError> {
         let x = match v {
             Value::Float(f) => *f,
             Value::Integer(i) => *i as f64,
@@ -103,14 +107,16 @@ impl Ctx<'_> {
         Ok(x)
     }
 
-    fn table<'t>(&self, key: &str, v: &'t Value) -> Result<&'t Table, InstanceError> {
+    /// See the module header.
+    pub fn table<'t>(&self, key: &str, v: &'t Value) -> Result<&'t Table, InstanceError> {
         match v {
             Value::Table(t) => Ok(t),
             other => self.err(key, format!("expected a table, found {}", other.type_str())),
         }
     }
 
-    fn only(&self, section: &str, t: &Table, allowed: &[&str]) -> Result<(), InstanceError> {
+    /// See the module header.
+    pub fn only(&self, section: &str, t: &Table, allowed: &[&str]) -> Result<(), InstanceError> {
         for k in t.keys() {
             if !allowed.contains(&k.as_str()) {
                 return self.err(
@@ -194,12 +200,140 @@ impl Ctx<'_> {
     }
 }
 
+impl Fields<'_> {
+    /// An array of exactly `K` finite numbers.
+    pub fn numbers<const K: usize>(&self, key: &str, v: &Value) -> Result<[f64; K], InstanceError> {
+        let Value::Array(a) = v else {
+            return self.err(
+                key,
+                format!("expected an array of {K} numbers, found {}", v.type_str()),
+            );
+        };
+        if a.len() != K {
+            return self.err(key, format!("expected {K} numbers, found {}", a.len()));
+        }
+        let mut out = [0.0; K];
+        for (i, x) in a.iter().enumerate() {
+            out[i] = self.number(&format!("{key}[{i}]"), x)?;
+        }
+        Ok(out)
+    }
+}
+
+/// The `[time]` section: `(nodes, duration, free horizon)`, with at least `min_nodes` nodes.
+pub fn parse_time(
+    cx: &Fields,
+    time: &Table,
+    min_nodes: usize,
+) -> Result<(usize, f64, Option<FreeTime>), InstanceError> {
+    cx.only(
+        "time",
+        time,
+        &[
+            "duration",
+            "nodes",
+            "free",
+            "time_weight",
+            "duration_bounds",
+        ],
+    )?;
+    let duration = match time.get("duration") {
+        Some(v) => cx.number("[time] duration", v)?,
+        None => return cx.err("[time] duration", "required"),
+    };
+    if duration <= 0.0 {
+        return cx.err(
+            "[time] duration",
+            format!("must be positive, got {duration}"),
+        );
+    }
+    let nodes = match time.get("nodes") {
+        Some(Value::Integer(i)) if *i >= min_nodes as i64 => *i as usize,
+        Some(Value::Integer(i)) => {
+            return cx.err(
+                "[time] nodes",
+                format!("must be at least {min_nodes}, got {i}"),
+            );
+        }
+        Some(other) => {
+            return cx.err(
+                "[time] nodes",
+                format!("expected an integer, found {}", other.type_str()),
+            );
+        }
+        None => return cx.err("[time] nodes", "required"),
+    };
+    let free = match time.get("free") {
+        None => false,
+        Some(Value::Boolean(b)) => *b,
+        Some(other) => {
+            return cx.err(
+                "[time] free",
+                format!("expected true or false, found {}", other.type_str()),
+            );
+        }
+    };
+    if !free {
+        for k in ["time_weight", "duration_bounds"] {
+            if time.contains_key(k) {
+                return cx.err(format!("[time] {k}"), "only meaningful with free = true");
+            }
+        }
+        return Ok((nodes, duration, None));
+    }
+    let weight = match time.get("time_weight") {
+        Some(v) => cx.number("[time] time_weight", v)?,
+        None => {
+            return cx.err(
+                "[time] time_weight",
+                "required when free = true (w_T has no default)",
+            );
+        }
+    };
+    if weight < 0.0 {
+        return cx.err(
+            "[time] time_weight",
+            format!("must not be negative, got {weight}"),
+        );
+    }
+    let [lo, hi] = match time.get("duration_bounds") {
+        Some(v) => cx.numbers::<2>("[time] duration_bounds", v)?,
+        None => {
+            return cx.err(
+                "[time] duration_bounds",
+                "required when free = true (there is no default)",
+            );
+        }
+    };
+    if !(lo > 0.0 && lo <= hi) {
+        return cx.err(
+            "[time] duration_bounds",
+            format!("must satisfy 0 < T_min ≤ T_max, got [{lo}, {hi}]"),
+        );
+    }
+    if duration < lo || duration > hi {
+        return cx.err(
+            "[time] duration",
+            format!("the initial duration {duration} lies outside duration_bounds [{lo}, {hi}]"),
+        );
+    }
+    Ok((
+        nodes,
+        duration,
+        Some(FreeTime {
+            min_duration: lo,
+            max_duration: hi,
+            weight,
+        }),
+    ))
+}
+
 /// Parses an instance for a problem file described by `info`.
 ///
 /// `origin` names the source in error messages (a path, or
 /// `default instance of pendulum`).
 pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, InstanceError> {
-    let cx = Ctx { origin };
+    let cx = Fields { origin };
     let root: Table = match text.parse::<Table>() {
         Ok(t) => t,
         Err(e) => return cx.err("TOML", e.to_string().trim().to_string()),
@@ -248,107 +382,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
         params.push((k.clone(), cx.number(&format!("[params] {k}"), v)?));
     }
     // [time]
-    let time = section("time")?;
-    cx.only(
-        "time",
-        time,
-        &[
-            "duration",
-            "nodes",
-            "free",
-            "time_weight",
-            "duration_bounds",
-        ],
-    )?;
-    let duration = match time.get("duration") {
-        Some(v) => cx.number("[time] duration", v)?,
-        None => return cx.err("[time] duration", "required"),
-    };
-    if duration <= 0.0 {
-        return cx.err(
-            "[time] duration",
-            format!("must be positive, got {duration}"),
-        );
-    }
-    let nodes = match time.get("nodes") {
-        Some(Value::Integer(i)) if *i >= 2 => *i as usize,
-        Some(Value::Integer(i)) => {
-            return cx.err("[time] nodes", format!("must be at least 2, got {i}"));
-        }
-        Some(other) => {
-            return cx.err(
-                "[time] nodes",
-                format!("expected an integer, found {}", other.type_str()),
-            );
-        }
-        None => return cx.err("[time] nodes", "required"),
-    };
-    let free = match time.get("free") {
-        None => false,
-        Some(Value::Boolean(b)) => *b,
-        Some(other) => {
-            return cx.err(
-                "[time] free",
-                format!("expected true or false, found {}", other.type_str()),
-            );
-        }
-    };
-    let free_time = if free {
-        let weight = match time.get("time_weight") {
-            Some(v) => cx.number("[time] time_weight", v)?,
-            None => return cx.err("[time] time_weight", "required when free = true"),
-        };
-        if weight < 0.0 {
-            return cx.err(
-                "[time] time_weight",
-                format!("must not be negative, got {weight}"),
-            );
-        }
-        let (lo, hi) = match time.get("duration_bounds") {
-            Some(Value::Array(a)) if a.len() == 2 => (
-                cx.number("[time] duration_bounds[0]", &a[0])?,
-                cx.number("[time] duration_bounds[1]", &a[1])?,
-            ),
-            Some(_) => {
-                return cx.err(
-                    "[time] duration_bounds",
-                    "expected two numbers [T_min, T_max]",
-                );
-            }
-            None => {
-                return cx.err(
-                    "[time] duration_bounds",
-                    "required when free = true (there is no default)",
-                );
-            }
-        };
-        if !(lo > 0.0 && lo <= hi) {
-            return cx.err(
-                "[time] duration_bounds",
-                format!("must satisfy 0 < T_min ≤ T_max, got [{lo}, {hi}]"),
-            );
-        }
-        if duration < lo || duration > hi {
-            return cx.err(
-                "[time] duration",
-                format!(
-                    "the initial duration {duration} lies outside duration_bounds [{lo}, {hi}]"
-                ),
-            );
-        }
-        Some(FreeTime {
-            min_duration: lo,
-            max_duration: hi,
-            weight,
-        })
-    } else {
-        for k in ["time_weight", "duration_bounds"] {
-            if time.contains_key(k) {
-                return cx.err(format!("[time] {k}"), "only meaningful with free = true");
-            }
-        }
-        None
-    };
+    let (nodes, duration, free_time) = parse_time(&cx, section("time")?, 2)?;
     // [start]
     let start = section("start")?;
     cx.only("start", start, &["q", "qdot"])?;
@@ -457,7 +491,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
     })
 }
 
-fn parse_settings(cx: &Ctx, t: &Table) -> Result<Settings, InstanceError> {
+fn parse_settings(cx: &Fields, t: &Table) -> Result<Settings, InstanceError> {
     cx.only(
         "solver",
         t,

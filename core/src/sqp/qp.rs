@@ -128,6 +128,14 @@ impl Triplets {
     }
 }
 
+/// Clarabel's static regularization constants, tried in turn while it fails.
+const STATIC_REGULARIZATION: [f64; 3] = [1e-8, 1e-6, 1e-4];
+
+/// Largest normalized primal residual of a stalled clarabel solve still used as a step.
+const INEXACT_PRIMAL: f64 = 1e-6;
+/// Largest normalized dual residual of a stalled clarabel solve still used as a step.
+const INEXACT_DUAL: f64 = 1e-4;
+
 /// What each row of clarabel's `A` stands for, to read multipliers back.
 #[derive(Clone, Copy)]
 enum Row {
@@ -272,31 +280,65 @@ pub fn solve(model: &Model, pt: &Point, p_vals: &[f64], opts: &QpOptions) -> QpS
         elastic_violation: 0.0,
         iterations: 0,
     };
-    let settings = match DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .tol_gap_abs(1e-11)
-        .tol_gap_rel(1e-11)
-        .tol_feas(1e-11)
-        .build()
-    {
-        Ok(s) => s,
-        Err(e) => return failed(format!("clarabel settings: {e:?}")),
-    };
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
-        Ok(s) => s,
-        Err(e) => return failed(format!("clarabel setup: {e:?}")),
-    };
-    solver.solve();
-    let sol = &solver.solution;
-    let iterations = sol.iterations as usize;
-    let outcome = match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => QpOutcome::Solved,
-        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => QpOutcome::Unbounded,
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            QpOutcome::Infeasible
-        }
-        other => QpOutcome::Failed(format!("clarabel ended with {other:?}")),
+    // Clarabel's default static regularization (1e-8) can stall on the
+    // badly scaled QPs of underactuated strikes (Hessian entries up to 1e7
+    // next to fixed controls); each failure is retried with a stronger one,
+    // which iterative refinement keeps from biasing the solution.
+    let mut iterations = 0;
+    let mut solved = None;
+    let mut last_failure = String::new();
+    let mut inexact = None;
+    for &regularization in &STATIC_REGULARIZATION {
+        let settings = match DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(200)
+            .tol_gap_abs(1e-11)
+            .tol_gap_rel(1e-11)
+            .tol_feas(1e-11)
+            .static_regularization_constant(regularization)
+            .build()
+        {
+            Ok(s) => s,
+            Err(e) => return failed(format!("clarabel settings: {e:?}")),
+        };
+        let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+            Ok(s) => s,
+            Err(e) => return failed(format!("clarabel setup: {e:?}")),
+        };
+        solver.solve();
+        iterations += solver.solution.iterations as usize;
+        let outcome = match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => QpOutcome::Solved,
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                QpOutcome::Unbounded
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                QpOutcome::Infeasible
+            }
+            other => {
+                last_failure = format!(
+                    "clarabel ended with {other:?} (static regularization {regularization:.0e}, \
+                     primal residual {:.2e}, dual residual {:.2e})",
+                    solver.solution.r_prim, solver.solution.r_dual
+                );
+                let (rp, rd) = (solver.solution.r_prim, solver.solution.r_dual);
+                if rp <= INEXACT_PRIMAL && rd <= INEXACT_DUAL {
+                    inexact = Some(solver.solution);
+                }
+                continue;
+            }
+        };
+        solved = Some((outcome, solver.solution));
+        break;
+    }
+    // A stalled solve whose residuals are small still gives a usable step:
+    // the merit function's line search judges it, and the NLP's convergence
+    // test uses its own residuals, never clarabel's.
+    let solved = solved.or_else(|| inexact.map(|sol| (QpOutcome::Solved, sol)));
+    let Some((outcome, sol)) = solved else {
+        let mut out = failed(last_failure);
+        out.iterations = iterations;
+        return out;
     };
     let mut out = QpSolution {
         outcome,

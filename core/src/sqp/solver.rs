@@ -403,6 +403,11 @@ fn infeasible_stationary(
     }
 }
 
+/// A rejected full KKT step gets a second-order correction when its violation
+/// is above this fraction of the current one. `1` (only a grown violation)
+/// left the pendulum swing-up creeping at half steps near its optimum.
+const SOC_FRACTION: f64 = 0.5;
+
 type Accepted = (f64, Vec<f64>, f64, Vec<f64>, bool);
 
 /// Backtracking on the merit function, with one second-order correction of the full step.
@@ -436,10 +441,11 @@ fn line_search_step(
                 return Some((alpha, x_trial, f, c_trial, false));
             }
             // The Maratos effect: the full step is spoiled by the constraints'
-            // curvature (the violation grew); correct it before backtracking.
+            // curvature (the violation fell by less than half, where a Newton
+            // step would square it); correct it before backtracking.
             if alpha == 1.0
                 && step.kind == StepKind::Kkt
-                && theta_trial > current.theta
+                && theta_trial > SOC_FRACTION * current.theta
                 && let Some(acc) = second_order_correction(
                     model, pt, step, kkt, &x_trial, &c_trial, nu, phi0, dd, settings,
                 )

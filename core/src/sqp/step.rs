@@ -228,8 +228,9 @@ fn row_tolerance(c: f64, target: f64) -> f64 {
     (1e-8 * (1.0 + c.abs() + target.abs())).max(1e-2 * (c - target).abs())
 }
 
-/// Whether a working-set step solves the full QP: inactive rows stay
-/// feasible, active ones have correctly signed multipliers.
+/// Whether a working-set step solves the full QP: the rows of the working
+/// set hold, its multipliers have the right signs, and every bound and
+/// inequality outside it is kept by the linearization.
 fn consistent(
     model: &Model,
     pt: &Point,
@@ -238,69 +239,33 @@ fn consistent(
     lambda: &[f64],
     z: &[f64],
 ) -> bool {
-    let scale = 1.0 + lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
-    let sign_tol = 1e-9 * scale;
-    for j in 0..model.n {
+    rows_hold(model, pt, ws, d)
+        && most_wrongly_signed(model, ws, lambda, z).is_none()
+        && outside_kept(model, pt, ws, d)
+}
+
+/// Whether `x + d` keeps every bound and linearized inequality outside the working set.
+fn outside_kept(model: &Model, pt: &Point, ws: &WorkingSet, d: &[f64]) -> bool {
+    let bounds_kept = (0..model.n).all(|j| {
         let (lo, hi) = (model.x_lo[j], model.x_hi[j]);
-        if lo == hi {
-            continue;
+        if lo == hi || ws.vars[j] != Activity::Inactive {
+            return true;
         }
-        match ws.vars[j] {
-            Activity::Inactive => {
-                let x = pt.x[j] + d[j];
-                let tol = 1e-12 * (1.0 + x.abs());
-                if x < lo - tol || x > hi + tol {
-                    return false;
-                }
-            }
-            Activity::Lower => {
-                if z[j] > sign_tol {
-                    return false;
-                }
-            }
-            Activity::Upper => {
-                if z[j] < -sign_tol {
-                    return false;
-                }
-            }
-        }
-    }
+        let x = pt.x[j] + d[j];
+        let tol = 1e-12 * (1.0 + x.abs());
+        x >= lo - tol && x <= hi + tol
+    });
     let mut jd = vec![0.0; model.m];
     model.jac_mul(&pt.jac, d, &mut jd);
-    for i in 0..model.m {
-        // Rows in the working set must hold: a regularized solve of an
-        // inconsistent working set only satisfies them in a least-squares sense.
-        if ws.cons[i] != Activity::Inactive {
-            let target = con_target(model, i, ws.cons[i]);
+    bounds_kept
+        && (0..model.m).all(|i| {
+            if model.kind[i] != RowKind::Inequality || ws.cons[i] != Activity::Inactive {
+                return true;
+            }
             let c = pt.c[i] + jd[i];
-            if (c - target).abs() > row_tolerance(pt.c[i], target) {
-                return false;
-            }
-        }
-        if model.kind[i] != RowKind::Inequality {
-            continue;
-        }
-        match ws.cons[i] {
-            Activity::Inactive => {
-                let c = pt.c[i] + jd[i];
-                let tol = 1e-9 * (1.0 + c.abs());
-                if c < model.c_lo[i] - tol || c > model.c_hi[i] + tol {
-                    return false;
-                }
-            }
-            Activity::Lower => {
-                if lambda[i] > sign_tol {
-                    return false;
-                }
-            }
-            Activity::Upper => {
-                if lambda[i] < -sign_tol {
-                    return false;
-                }
-            }
-        }
-    }
-    true
+            let tol = 1e-9 * (1.0 + c.abs());
+            c >= model.c_lo[i] - tol && c <= model.c_hi[i] + tol
+        })
 }
 
 /// The working set a QP solution reveals.
@@ -526,20 +491,7 @@ fn active_set_step(
                 set_activity(&mut next, m, side);
             }
         }
-        let curv = curvature(model, &pt.hess, &d, reg.delta_w);
-        let lin = linearized_violation(model, pt, &d);
-        return Some(Step {
-            d,
-            lambda,
-            z,
-            kind: StepKind::Kkt,
-            delta_w: reg.delta_w,
-            qp_iterations,
-            linearized_violation: lin,
-            curvature: curv,
-            working_set: next,
-            penalty: 0.0,
-        });
+        return Some(kkt_step(model, pt, d, lambda, z, reg, next, qp_iterations));
     }
     None
 }
@@ -561,6 +513,34 @@ fn descends(model: &Model, pt: &Point, step: &Step, nu: f64) -> bool {
     dd < -1e-14 * (1.0 + pt.f.abs())
 }
 
+/// A KKT step record.
+#[allow(clippy::too_many_arguments)]
+fn kkt_step(
+    model: &Model,
+    pt: &Point,
+    d: Vec<f64>,
+    lambda: Vec<f64>,
+    z: Vec<f64>,
+    reg: Regularization,
+    working_set: WorkingSet,
+    qp_iterations: usize,
+) -> Step {
+    let curvature = curvature(model, &pt.hess, &d, reg.delta_w);
+    let linearized_violation = linearized_violation(model, pt, &d);
+    Step {
+        d,
+        lambda,
+        z,
+        kind: StepKind::Kkt,
+        delta_w: reg.delta_w,
+        qp_iterations,
+        linearized_violation,
+        curvature,
+        working_set,
+        penalty: 0.0,
+    }
+}
+
 /// Computes the search direction at `pt` (steps 1–3 of the module header).
 pub fn compute(
     model: &Model,
@@ -574,20 +554,7 @@ pub fn compute(
     if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, ws, kkt, settings)
         && consistent(model, pt, ws, &d, &lambda, &z)
     {
-        let curv = curvature(model, &pt.hess, &d, reg.delta_w);
-        let lin = linearized_violation(model, pt, &d);
-        return Ok(Step {
-            d,
-            lambda,
-            z,
-            kind: StepKind::Kkt,
-            delta_w: reg.delta_w,
-            qp_iterations: 0,
-            linearized_violation: lin,
-            curvature: curv,
-            working_set: ws.clone(),
-            penalty: 0.0,
-        });
+        return Ok(kkt_step(model, pt, d, lambda, z, reg, ws.clone(), 0));
     }
     let p_vals = qp::convexify(model, &pt.hess);
     let plain = QpOptions {
@@ -615,20 +582,16 @@ pub fn compute(
             if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, &new_ws, kkt, settings)
                 && consistent(model, pt, &new_ws, &d, &lambda, &z)
             {
-                let curv = curvature(model, &pt.hess, &d, reg.delta_w);
-                let lin = linearized_violation(model, pt, &d);
-                return Ok(Step {
+                return Ok(kkt_step(
+                    model,
+                    pt,
                     d,
                     lambda,
                     z,
-                    kind: StepKind::Kkt,
-                    delta_w: reg.delta_w,
-                    qp_iterations: sol.iterations,
-                    linearized_violation: lin,
-                    curvature: curv,
-                    working_set: new_ws,
-                    penalty: 0.0,
-                });
+                    reg,
+                    new_ws,
+                    sol.iterations,
+                ));
             }
             // Otherwise a primal active-set Newton step from that working set,
             // if it descends; the convexified QP's own step only as the last resort.

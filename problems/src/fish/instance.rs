@@ -28,8 +28,9 @@
 
 use toml::{Table, Value};
 
+use dmoc_core::instance::{Fields, InstanceError, parse_time};
 use dmoc_core::system::ParamOverride;
-use dmoc_core::transcription::{FreeTime, Spec};
+use dmoc_core::transcription::Spec;
 
 use super::body::Body;
 
@@ -135,92 +136,30 @@ impl FishInstance {
     }
 }
 
-/// An error in a fish instance, naming the file and the key.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{origin}: {key}: {message}")]
-pub struct FishInstanceError {
-    /// The file.
-    pub origin: String,
-    /// The key.
-    pub key: String,
-    /// What is wrong.
-    pub message: String,
-}
+/// An error in a fish instance, naming the file and the key (the generic instance error).
+pub type FishInstanceError = InstanceError;
 
-struct Ctx<'a>(&'a str);
-
-impl Ctx<'_> {
-    fn err<T>(&self, key: &str, message: impl Into<String>) -> Result<T, FishInstanceError> {
-        Err(FishInstanceError {
-            origin: self.0.to_string(),
-            key: key.to_string(),
-            message: message.into(),
-        })
-    }
-    fn number(&self, key: &str, v: &Value) -> Result<f64, FishInstanceError> {
-        let x = match v {
-            Value::Float(f) => *f,
-            Value::Integer(i) => *i as f64,
-            other => {
-                return self.err(
-                    key,
-                    format!("expected a number, found {}", other.type_str()),
-                );
-            }
-        };
-        if !x.is_finite() {
-            return self.err(key, format!("must be a finite number, got {x}"));
-        }
-        Ok(x)
-    }
-    fn numbers<const K: usize>(&self, key: &str, v: &Value) -> Result<[f64; K], FishInstanceError> {
-        let Value::Array(a) = v else {
-            return self.err(
-                key,
-                format!("expected an array of {K} numbers, found {}", v.type_str()),
-            );
-        };
-        if a.len() != K {
-            return self.err(key, format!("expected {K} numbers, found {}", a.len()));
-        }
-        let mut out = [0.0; K];
-        for (i, x) in a.iter().enumerate() {
-            out[i] = self.number(&format!("{key}[{i}]"), x)?;
-        }
-        Ok(out)
-    }
-    fn table<'t>(
-        &self,
-        root: &'t Table,
-        name: &str,
-        required: bool,
-    ) -> Result<Option<&'t Table>, FishInstanceError> {
-        match root.get(name) {
-            Some(Value::Table(t)) => Ok(Some(t)),
-            Some(other) => self.err(
-                &format!("[{name}]"),
-                format!("expected a table, found {}", other.type_str()),
-            ),
-            None if required => self.err(&format!("[{name}]"), "required section is missing"),
-            None => Ok(None),
-        }
-    }
-    fn only(&self, section: &str, t: &Table, allowed: &[&str]) -> Result<(), FishInstanceError> {
-        for k in t.keys() {
-            if !allowed.contains(&k.as_str()) {
-                return self.err(
-                    &format!("[{section}] {k}"),
-                    format!("unknown key; allowed keys are: {}", allowed.join(", ")),
-                );
-            }
-        }
-        Ok(())
+/// A section that must be (or may be) there.
+fn table<'t>(
+    cx: &Fields,
+    root: &'t Table,
+    name: &str,
+    required: bool,
+) -> Result<Option<&'t Table>, InstanceError> {
+    match root.get(name) {
+        Some(Value::Table(t)) => Ok(Some(t)),
+        Some(other) => cx.err(
+            format!("[{name}]"),
+            format!("expected a table, found {}", other.type_str()),
+        ),
+        None if required => cx.err(format!("[{name}]"), "required section is missing"),
+        None => Ok(None),
     }
 }
 
 /// Parses a fish instance; `origin` names it in errors.
 pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError> {
-    let cx = Ctx(origin);
+    let cx = Fields { origin };
     let root: Table = match text.parse() {
         Ok(t) => t,
         Err(e) => return cx.err("TOML", e.to_string().trim().to_string()),
@@ -234,7 +173,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
         }
     }
     // [body]
-    let body_t = cx.table(&root, "body", true)?.expect("required");
+    let body_t = table(&cx, &root, "body", true)?.expect("required");
     cx.only("body", body_t, &["semi_axes"])?;
     let l: [f64; 3] = match body_t.get("semi_axes") {
         Some(v) => cx.numbers("[body] semi_axes", v)?,
@@ -242,105 +181,11 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
     };
     let body = Body::from_semi_axes(l).or_else(|e| cx.err("[body] semi_axes", e.to_string()))?;
     // [time]
-    let time = cx.table(&root, "time", true)?.expect("required");
-    cx.only(
-        "time",
-        time,
-        &[
-            "duration",
-            "nodes",
-            "free",
-            "time_weight",
-            "duration_bounds",
-        ],
-    )?;
-    let duration = match time.get("duration") {
-        Some(v) => cx.number("[time] duration", v)?,
-        None => return cx.err("[time] duration", "required"),
-    };
-    if duration <= 0.0 {
-        return cx.err(
-            "[time] duration",
-            format!("must be positive, got {duration}"),
-        );
-    }
-    let nodes = match time.get("nodes") {
-        Some(Value::Integer(i)) if *i >= 3 => *i as usize,
-        Some(Value::Integer(i)) => {
-            return cx.err("[time] nodes", format!("must be at least 3, got {i}"));
-        }
-        Some(other) => {
-            return cx.err(
-                "[time] nodes",
-                format!("expected an integer, found {}", other.type_str()),
-            );
-        }
-        None => return cx.err("[time] nodes", "required"),
-    };
-    let free = match time.get("free") {
-        None => false,
-        Some(Value::Boolean(b)) => *b,
-        Some(other) => {
-            return cx.err(
-                "[time] free",
-                format!("expected true or false, found {}", other.type_str()),
-            );
-        }
-    };
-    let free_time = if free {
-        let weight = match time.get("time_weight") {
-            Some(v) => cx.number("[time] time_weight", v)?,
-            None => {
-                return cx.err(
-                    "[time] time_weight",
-                    "required when free = true (w_T has no default)",
-                );
-            }
-        };
-        if weight < 0.0 {
-            return cx.err(
-                "[time] time_weight",
-                format!("must not be negative, got {weight}"),
-            );
-        }
-        let [lo, hi] = match time.get("duration_bounds") {
-            Some(v) => cx.numbers::<2>("[time] duration_bounds", v)?,
-            None => {
-                return cx.err(
-                    "[time] duration_bounds",
-                    "required when free = true (there is no default)",
-                );
-            }
-        };
-        if !(lo > 0.0 && lo <= hi) {
-            return cx.err(
-                "[time] duration_bounds",
-                format!("must satisfy 0 < T_min ≤ T_max, got [{lo}, {hi}]"),
-            );
-        }
-        if duration < lo || duration > hi {
-            return cx.err(
-                "[time] duration",
-                format!(
-                    "the initial duration {duration} lies outside duration_bounds [{lo}, {hi}]"
-                ),
-            );
-        }
-        Some(FreeTime {
-            min_duration: lo,
-            max_duration: hi,
-            weight,
-        })
-    } else {
-        for k in ["time_weight", "duration_bounds"] {
-            if time.contains_key(k) {
-                return cx.err(&format!("[time] {k}"), "only meaningful with free = true");
-            }
-        }
-        None
-    };
+    let time = table(&cx, &root, "time", true)?.expect("required");
+    let (nodes, duration, free_time) = parse_time(&cx, time, 3)?;
+    let free = free_time.is_some();
     // [start]
-    let start = cx.table(&root, "start", true)?.expect("required");
+    let start = table(&cx, &root, "start", true)?.expect("required");
     cx.only("start", start, &["q", "qdot"])?;
     let start_q: [f64; 6] = match start.get("q") {
         Some(v) => cx.numbers("[start] q", v)?,
@@ -351,7 +196,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
         None => return cx.err("[start] qdot", "required"),
     };
     // [end]
-    let end = cx.table(&root, "end", true)?.expect("required");
+    let end = table(&cx, &root, "end", true)?.expect("required");
     cx.only("end", end, &["q", "nose", "qdot"])?;
     let end_q = end
         .get("q")
@@ -417,7 +262,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
         );
     }
     // [actuation]
-    let actuation = match cx.table(&root, "actuation", false)? {
+    let actuation = match table(&cx, &root, "actuation", false)? {
         None => Actuation::FULL,
         Some(t) => {
             cx.only("actuation", t, &["mode", "mask"])?;
@@ -453,7 +298,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
                             Value::Boolean(b) => mask[i] = *b,
                             other => {
                                 return cx.err(
-                                    &format!("[actuation] mask[{i}]"),
+                                    format!("[actuation] mask[{i}]"),
                                     format!("expected true or false, found {}", other.type_str()),
                                 );
                             }

@@ -8,7 +8,7 @@
 //! The pattern of `K` (upper triangle, CSC) is built once from the NLP's
 //! block structure, with a slot map from every Hessian and Jacobian value to
 //! its position, so each iteration only refills values. The symbolic
-//! analysis (AMD ordering, elimination tree) of faer's simplicial `LDLᵀ` is
+//! analysis (a saddle-point-safe AMD ordering, elimination tree) of faer's supernodal `LDLᵀ` is
 //! done once per pattern; each iteration does one numeric factorization per
 //! trial regularization.
 //!
@@ -27,7 +27,9 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
@@ -260,6 +262,83 @@ impl std::fmt::Debug for Kkt {
     }
 }
 
+/// The elimination order of `K`: AMD, with every constraint row delayed
+/// until its variables are eliminated.
+///
+/// `LDLᵀ` without pivoting breaks down on a saddle point whose zero
+/// `(2,2)` diagonal is eliminated before any variable it couples to: the
+/// pivot is `−δ_c` (or 0), and elimination through it loses about
+/// `log₁₀(1/δ_c)` digits — enough to spoil the multipliers near a solution.
+/// AMD alone does exactly that to low-degree rows (a terminal condition on
+/// three coordinates, for instance). After its variables are eliminated a
+/// row's pivot is its Schur complement `−J H⁻¹ Jᵀ`, nonzero when the
+/// constraints are independent. Variables of high degree (a free time step
+/// couples to every row) do not hold rows back: they are AMD's dense nodes,
+/// eliminated last anyway.
+fn saddle_point_ordering(p: &KktPattern) -> Result<(Vec<usize>, Vec<usize>), KktError> {
+    let dim = p.dim();
+    let mut amd = vec![0usize; dim];
+    let mut amd_inv = vec![0usize; dim];
+    let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &p.col_ptr, None, &p.row_idx);
+    let mut mem = MemBuffer::new(amd::order_scratch::<usize>(dim, p.nnz()));
+    amd::order(
+        &mut amd,
+        &mut amd_inv,
+        sym,
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
+    // Degree of every variable among the constraint rows.
+    let mut row_degree = vec![0usize; p.n];
+    for c in p.n..dim {
+        for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
+            if r < p.n {
+                row_degree[r] += 1;
+            }
+        }
+    }
+    let dense = (10.0 * (dim as f64).sqrt()).max(16.0) as usize;
+    // For every row, how many of its (non-dense) variables are still to come;
+    // for every variable, the rows waiting on it.
+    let mut waiting = vec![0usize; dim];
+    let mut rows_of = vec![Vec::new(); p.n];
+    for c in p.n..dim {
+        for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
+            if r < p.n && row_degree[r] <= dense {
+                waiting[c] += 1;
+                rows_of[r].push(c);
+            }
+        }
+    }
+    let mut fwd = Vec::with_capacity(dim);
+    let mut placed = vec![false; dim];
+    for &node in &amd {
+        if node >= p.n {
+            if waiting[node] == 0 && !placed[node] {
+                placed[node] = true;
+                fwd.push(node);
+            }
+            continue;
+        }
+        fwd.push(node);
+        placed[node] = true;
+        for &row in &rows_of[node] {
+            waiting[row] -= 1;
+            if waiting[row] == 0 && !placed[row] && amd_inv[row] < amd_inv[node] {
+                placed[row] = true;
+                fwd.push(row);
+            }
+        }
+    }
+    debug_assert_eq!(fwd.len(), dim);
+    let mut inv = vec![0usize; dim];
+    for (k, &i) in fwd.iter().enumerate() {
+        inv[i] = k;
+    }
+    Ok((fwd, inv))
+}
+
 impl Kkt {
     /// Builds the pattern and its symbolic analysis (done once per problem structure).
     pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Self, KktError> {
@@ -272,15 +351,16 @@ impl Kkt {
             None,
             &pattern.row_idx,
         );
-        let threshold = if false {
-            SupernodalThreshold::FORCE_SUPERNODAL
-        } else {
-            SupernodalThreshold::FORCE_SIMPLICIAL
-        };
+        let (fwd, inv) = saddle_point_ordering(&pattern)?;
+        let perm = PermRef::new_checked(&fwd, &inv, dim);
+        // Supernodal: on the fish strike's KKT matrix (dim 714 at N = 40) it
+        // factors in ~15 % less time than the simplicial code faer's AUTO
+        // picks (measured with the solver's step time at N = 40 and 160).
+        let threshold = SupernodalThreshold::FORCE_SUPERNODAL;
         let symbolic = factorize_symbolic_cholesky(
             sym,
             Side::Upper,
-            SymmetricOrdering::Amd,
+            SymmetricOrdering::Custom(perm),
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: threshold,
                 ..Default::default()

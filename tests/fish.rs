@@ -79,7 +79,13 @@ fn force(q: &[f64; 6], u: &[f64]) -> [f64; 6] {
 
 /// ∂f/∂x_i by fourth-order central differences (Richardson), f smooth.
 fn d4(f: &dyn Fn(&[f64; 6]) -> f64, x: &[f64; 6], i: usize) -> f64 {
-    let e = 1e-3 * (1.0 + x[i].abs());
+    // Truncation ~e⁴|L⁽⁵⁾|, round-off ~ε|L|/e: 2e-4 balances them at
+    // ~1e-11 for |L| up to 1e4 (angles of order one).
+    d4_step(f, x, i, 2e-4)
+}
+
+/// The same with step `e`.
+fn d4_step(f: &dyn Fn(&[f64; 6]) -> f64, x: &[f64; 6], i: usize, e: f64) -> f64 {
     let at = |s: f64| {
         let mut y = *x;
         y[i] += s;
@@ -93,7 +99,11 @@ fn d1_d2(b: &Body, q0: &[f64; 6], q1: &[f64; 6], h: f64) -> ([f64; 6], [f64; 6])
     let qm: [f64; 6] = std::array::from_fn(|i| 0.5 * (q0[i] + q1[i]));
     let v: [f64; 6] = std::array::from_fn(|i| (q1[i] - q0[i]) / h);
     let lq: [f64; 6] = std::array::from_fn(|i| d4(&|y| lagrangian(b, y, &v), &qm, i));
-    let lv: [f64; 6] = std::array::from_fn(|i| d4(&|y| lagrangian(b, &qm, y), &v, i));
+    // L is quadratic in the velocity, so central differences in v are exact
+    // for any step: a long one keeps round-off (ε |L| / e) far below 1e-9.
+    let lv: [f64; 6] = std::array::from_fn(|i| {
+        d4_step(&|y| lagrangian(b, &qm, y), &v, i, 0.5 * (1.0 + v[i].abs()))
+    });
     (
         std::array::from_fn(|i| 0.5 * h * lq[i] - lv[i]),
         std::array::from_fn(|i| 0.5 * h * lq[i] + lv[i]),
@@ -118,7 +128,14 @@ fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
     let mut worst = 0.0f64;
     let qi: [f64; 6] = std::array::from_fn(|i| s.start_q[i]);
     let vi: [f64; 6] = std::array::from_fn(|i| s.start_qdot[i]);
-    let p_start: [f64; 6] = std::array::from_fn(|i| d4(&|y| lagrangian(b, &qi, y), &vi, i));
+    let p_start: [f64; 6] = std::array::from_fn(|i| {
+        d4_step(
+            &|y| lagrangian(b, &qi, y),
+            &vi,
+            i,
+            0.5 * (1.0 + vi[i].abs()),
+        )
+    });
     let stages: Vec<_> = (0..n - 1).map(|k| d1_d2(b, &q[k], &q[k + 1], h)).collect();
     for i in 0..6 {
         worst = worst.max((p_start[i] + stages[0].0[i] + fpm(0, i)).abs()); // (A14)
@@ -307,33 +324,61 @@ fn the_head_only_strike_is_no_costlier_than_the_full_terminal_one() {
     assert!(r.best.cost <= full.best.cost * (1.0 + 1e-9));
     assert!(dn < 1e-9);
 
-    // On the reference instance's reversal the free orientation pitches the
-    // body towards the Euler-angle singularity (spec §6) and the iteration may
-    // not certify an optimum within its limit; the run still ends feasible
-    // and far cheaper than the full-terminal optimum.
+    // On the reference instance's reversal (the free orientation pitches the
+    // body towards the Euler-angle singularity, spec §6): certified too.
     let inst = reference();
     let full = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
     let head = head_only_of(&inst, &full);
-    let r = solve::solve(
-        &head,
-        &Starts::Trajectory(as_guess(&full)),
-        &Settings::default(),
-    )
-    .unwrap();
+    let r = solve_from(&head, Starts::Trajectory(as_guess(&full)));
     let theta_max = r.best.q.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
     eprintln!(
-        "reference head-only: {} after {} iterations, cost {:.3} vs full terminal {:.3}, \
-         primal infeasibility {:.1e}, KKT error {:.1e}, largest |θ| {theta_max:.4} (bound {:.4})",
-        r.best.status,
+        "reference head-only: {} iterations, cost {:.3} vs full terminal {:.3}, largest |θ| {theta_max:.4} (bound {:.4})",
         r.best.iterations,
         r.best.cost,
         full.best.cost,
-        r.best.primal_infeasibility,
-        r.best.kkt_error,
         84f64.to_radians()
     );
-    assert!(r.best.primal_infeasibility < 1e-8);
+    let (worst, cost) = independent_check(&head, &r);
+    assert!(worst < 1e-9, "violation {worst:.3e}");
+    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
     assert!(r.best.cost <= full.best.cost);
+}
+
+/// A random head-only instance on which the KKT factorization once
+/// eliminated the three nose rows before their variables: the pivots were
+/// `−δ_c`, the multipliers lost four digits at the solution, and the solve
+/// sat at KKT error 2e-5 until its iteration limit.
+const STALLED_HEAD_ONLY: &str = r#"
+[body]
+semi_axes = [4.761077783370107, 0.44923697708090443, 0.9068785537900794]
+[time]
+duration = 0.626654838811109
+nodes = 40
+[start]
+q = [0, 0, 0, -0.12873805374227057, -0.04041719941425781, -0.13684122249913577]
+qdot = [10.288946711812867, 0.33555747937108404, -1.2422407766183499, 0, 0, 0]
+[end]
+nose = [1.1475629434560748, 1.8535435332863028, 1.5206315709309912]
+"#;
+
+#[test]
+fn a_head_only_strike_converges_from_the_straight_line() {
+    let inst = instance::parse(STALLED_HEAD_ONLY, "head-only").unwrap();
+    let r = solve_from(&inst, Starts::Single(Guess::Linear));
+    let target = &inst.spec.end_outputs[0].1;
+    let dn = (0..3)
+        .map(|i| (r.final_nose[i] - target[i]).abs())
+        .fold(0.0, f64::max);
+    let (worst, cost) = independent_check(&inst, &r);
+    eprintln!(
+        "head-only from the straight line: {} iterations, cost {:.6}, nose error {dn:.1e}, violation {worst:.1e}",
+        r.best.iterations, r.best.cost
+    );
+    assert!(dn < 1e-9 && worst < 1e-9);
+    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
+    // The default multistart (shaped starts and full-terminal seeds) is no costlier.
+    let best = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    assert!(best.best.cost <= r.best.cost * (1.0 + 1e-9));
 }
 
 #[test]

@@ -250,6 +250,8 @@ pub struct Kkt {
     roles: Vec<RowRole>,
     factored: bool,
     last_delta_w: f64,
+    /// Smallest `δ_w` to try (0: try none first); see [`Kkt::set_delta_floor`].
+    delta_floor: f64,
     delta_c: f64,
 }
 
@@ -289,23 +291,25 @@ fn saddle_point_ordering(p: &KktPattern) -> Result<(Vec<usize>, Vec<usize>), Kkt
         MemStack::new(&mut mem),
     )
     .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
-    // Degree of every variable among the constraint rows.
-    let mut row_degree = vec![0usize; p.n];
-    for c in p.n..dim {
+    // Degree of every variable in the graph of `K`, and AMD's own threshold
+    // of a dense node (`10 √dim`, at least 16).
+    let mut degree = vec![0usize; dim];
+    for c in 0..dim {
         for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
-            if r < p.n {
-                row_degree[r] += 1;
+            if r != c {
+                degree[r] += 1;
+                degree[c] += 1;
             }
         }
     }
-    let dense = (10.0 * (dim as f64).sqrt()).max(16.0) as usize;
+    let dense = ((10.0 * (dim as f64).sqrt()) as usize).max(16);
     // For every row, how many of its (non-dense) variables are still to come;
     // for every variable, the rows waiting on it.
     let mut waiting = vec![0usize; dim];
     let mut rows_of = vec![Vec::new(); p.n];
     for c in p.n..dim {
         for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
-            if r < p.n && row_degree[r] <= dense {
+            if r < p.n && degree[r] <= dense {
                 waiting[c] += 1;
                 rows_of[r].push(c);
             }
@@ -403,11 +407,18 @@ impl Kkt {
             factored: false,
             last_delta_w: 0.0,
             delta_c: 0.0,
+            delta_floor: 0.0,
         })
+    }
+
+    /// Sets the smallest `δ_w` the next factorizations try (0: try `δ_w = 0` first).
+    pub fn set_delta_floor(&mut self, floor: f64) {
+        self.delta_floor = floor;
     }
 
     /// Forgets the regularization of earlier factorizations.
     pub fn reset(&mut self) {
+        self.delta_floor = 0.0;
         self.last_delta_w = 0.0;
         self.delta_c = 0.0;
         self.factored = false;
@@ -518,14 +529,24 @@ impl Kkt {
         let mut factorizations = 1;
         let mut delta_c = 0.0;
         let tp = settings.tiny_pivot;
-        let mut inertia = self.factor(0.0, 0.0, tp);
-        if inertia.tiny > 0 {
-            delta_c = settings.delta_c;
-            inertia = self.factor(0.0, delta_c, tp);
-            factorizations += 1;
-        }
         let good = |i: &Inertia| i.positive == n && i.negative == m && i.tiny == 0;
-        if good(&inertia) {
+        let floor = self.delta_floor;
+        let mut inertia = Inertia {
+            positive: 0,
+            negative: 0,
+            tiny: 0,
+        };
+        if floor == 0.0 {
+            inertia = self.factor(0.0, 0.0, tp);
+            if inertia.tiny > 0 {
+                delta_c = settings.delta_c;
+                inertia = self.factor(0.0, delta_c, tp);
+                factorizations += 1;
+            }
+        } else {
+            factorizations = 0;
+        }
+        if floor == 0.0 && good(&inertia) {
             self.factored = true;
             self.last_delta_w = 0.0;
             return Ok(Regularization {
@@ -538,7 +559,8 @@ impl Kkt {
             settings.first_delta_w
         } else {
             (settings.decrease * self.last_delta_w).max(settings.min_delta_w)
-        };
+        }
+        .max(floor);
         loop {
             inertia = self.factor(delta_w, delta_c, tp);
             factorizations += 1;
@@ -705,5 +727,76 @@ mod tests {
         assert_eq!(b[0], 0.0);
         assert!((b[1] + 2.0).abs() < 1e-14);
         assert_eq!(b[2], 0.0);
+    }
+
+    /// A banded chain `x_0 … x_{n−1}` with a "terminal" row on the last
+    /// variable and a "dense" variable coupled to every row (a free time step).
+    fn chain(n: usize) -> Structure {
+        let mut jacobian = vec![JacobianBlock {
+            row0: 0,
+            rows: 1,
+            cols: vec![n - 2],
+        }];
+        for r in 1..n - 2 {
+            jacobian.push(JacobianBlock {
+                row0: r,
+                rows: 1,
+                cols: vec![r - 1, r, n - 1],
+            });
+        }
+        let hessian = (0..n - 2).map(|j| vec![j, j + 1]).collect();
+        Structure { jacobian, hessian }
+    }
+
+    #[test]
+    fn constraint_rows_are_eliminated_after_their_variables() {
+        let (n, m) = (400, 398);
+        let pattern = KktPattern::new(n, m, &chain(n));
+        let (fwd, inv) = saddle_point_ordering(&pattern).unwrap();
+        let mut seen = vec![false; n + m];
+        for &i in &fwd {
+            assert!(!seen[i], "{i} twice");
+            seen[i] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+        assert_eq!(inv[fwd[5]], 5);
+        // The terminal row (one variable) after x_38; every row after its
+        // chain variables — the dense x_39 holds none back.
+        assert!(inv[n] > inv[n - 2]);
+        for r in 1..m {
+            assert!(inv[n + r] > inv[r - 1] && inv[n + r] > inv[r], "row {r}");
+        }
+    }
+
+    #[test]
+    fn a_terminal_row_on_one_variable_factors_without_a_zero_pivot() {
+        // Plain AMD eliminates the terminal row (degree 1) first: a zero
+        // pivot, `δ_c` switched on, and the multipliers spoiled.
+        let (n, m) = (400, 398);
+        let structure = chain(n);
+        let mut kkt = Kkt::new(n, m, &structure).unwrap();
+        let hess: Vec<f64> = (0..n - 2).flat_map(|_| [2.0, -0.5, -0.5, 2.0]).collect();
+        let jac: Vec<f64> = std::iter::once(1.0)
+            .chain((1..m).flat_map(|r| [1.0, -1.0, 0.1 * r as f64]))
+            .collect();
+        kkt.assemble(&hess, &jac, &vec![RowRole::Active; n + m]);
+        let reg = kkt
+            .factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        assert_eq!((reg.delta_w, reg.delta_c), (0.0, 0.0));
+        let b: Vec<f64> = (0..n + m).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut x = b.clone();
+        kkt.solve(&mut x, 0);
+        let mut r = vec![0.0; n + m];
+        kkt.multiply(&x, &mut r);
+        let err = r
+            .iter()
+            .zip(&b)
+            .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+        let size = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(
+            err < 1e-12 * 40.0 * size,
+            "residual {err:.3e} without refinement (‖x‖∞ = {size:.3e})"
+        );
     }
 }

@@ -162,6 +162,7 @@ impl Solver {
         }
         let mut iteration = 0usize;
         let mut step_seconds = 0.0;
+        let mut floor = 0.0;
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -310,6 +311,8 @@ impl Solver {
             };
             last.step_length = alpha;
             last.second_order_correction = soc;
+            floor = next_floor(floor, alpha, &settings);
+            kkt.set_delta_floor(floor);
             if settings.verbose {
                 eprintln!("{}", super::log::line(last));
             }
@@ -456,6 +459,31 @@ fn line_search_step(
         alpha *= 0.5;
     }
     None
+}
+
+/// The next floor of `δ_w`: a Levenberg–Marquardt-like memory of cut steps.
+///
+/// IPOPT's inertia control tries `δ_w = 0` first at every iteration. Where
+/// the reduced Hessian is positive but nearly singular along a curved valley
+/// (the free final orientation of a head-only strike), the unregularized
+/// Newton step is far too long, the line search cuts it to a few percent,
+/// the next iteration needs regularization, the one after tries none again —
+/// a zig-zag that took hundreds of iterations. A step cut to `α ≤ 1/8`
+/// raises the floor below which `δ_w` is not tried (×4, at least
+/// `10 · first_delta_w`); a step accepted with `α ≥ 1/2` lowers it (÷4, to 0
+/// below `10 · first_delta_w`), so the final Newton steps are unregularized
+/// and convergence stays superlinear. Measured on six random head-only
+/// instances: 5 instead of 8 starts at the iteration limit, 30 % less time.
+fn next_floor(floor: f64, alpha: f64, settings: &Settings) -> f64 {
+    let first = settings.inertia.first_delta_w;
+    if alpha <= 0.125 {
+        (4.0 * floor).max(10.0 * first)
+    } else if alpha >= 0.5 {
+        let f = 0.25 * floor;
+        if f < 10.0 * first { 0.0 } else { f }
+    } else {
+        floor
+    }
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -15,11 +15,12 @@ use std::f64::consts::PI;
 
 use dmoc_core::Real;
 use dmoc_core::multistart::{self, NamedStart, StartRun};
-use dmoc_core::ocp::{OcpError, OcpResult, StartPoint};
+use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc_core::rotation::euler_xyz;
 use dmoc_core::sqp::{Settings, Start, Status};
 use dmoc_core::system::{Problem, ProblemError, System};
 use dmoc_core::transcription::{Dmoc, Guess, TranscriptionError};
+use rayon::prelude::*;
 
 use super::instance::{Actuation, FishInstance, Variant};
 use super::{FishFixedVelocity, FishHeadOnly, FishStrike, FishTimeFree};
@@ -246,6 +247,108 @@ pub fn trajectory_start(
     })
 }
 
+/// Final orientations tried by [`terminal_orientation_starts`], as offsets
+/// of yaw and pitch from the start orientation.
+const YAW_OFFSETS: [f64; 7] = [0.0, 0.8, -0.8, 1.6, -1.6, PI, -PI];
+const ROLL_OFFSETS: [f64; 3] = [0.0, PI, -PI];
+const PITCH_OFFSETS: [f64; 3] = [0.0, 0.6, -0.6];
+/// How many of the best full-terminal optima seed the head-only solve.
+const TERMINAL_SEEDS: usize = 5;
+
+/// Starts for the head-only terminal (§4.1 of the paper): full-terminal
+/// optima for a grid of final orientations, the best few of them.
+///
+/// With only the nose prescribed, the final orientation is free, and the
+/// cost is a rugged function of it: the head-only problem has many local
+/// optima, and from a guess whose final orientation is poor the SQP crawls
+/// through a curved valley for hundreds of iterations. A full-terminal
+/// strike (orientation `η_F` fixed, body placed so that the nose is on the
+/// target) solves in a handful of iterations, and its optimum is feasible for
+/// the head-only problem, so a head-only solve started there ends no
+/// costlier. The grid: yaw `ψ_I + {0, ±0.8, ±1.6, π}`, pitch
+/// `θ_I + {0, ±0.6}` (kept 0.1 rad inside the pitch bound), roll `φ_I`, and
+/// the orientation that points the body from the start at the target.
+fn terminal_orientation_starts(
+    inst: &FishInstance,
+    nlp: &Dmoc<'_>,
+    settings: &Settings,
+) -> Result<Vec<NamedStart>, FishError> {
+    let s = &inst.spec;
+    let Some((_, target)) = s.end_outputs.first() else {
+        return Ok(Vec::new());
+    };
+    let l1 = inst.body.semi_axes[0];
+    let eta0 = [s.start_q[3], s.start_q[4], s.start_q[5]];
+    let limit = 84f64.to_radians() - 0.1;
+    // (name, winding group, orientation): seeds come from distinct groups.
+    let mut orientations: Vec<(String, usize, [f64; 3])> = Vec::new();
+    for (i, dphi) in ROLL_OFFSETS.iter().enumerate() {
+        for (j, dpsi) in YAW_OFFSETS.iter().enumerate() {
+            for dtheta in PITCH_OFFSETS {
+                let theta = (eta0[1] + dtheta).clamp(-limit, limit);
+                orientations.push((
+                    format!("terminal φ{dphi:+.1} ψ{dpsi:+.1} θ{dtheta:+.1}"),
+                    i * YAW_OFFSETS.len() + j,
+                    [eta0[0] + dphi, theta, eta0[2] + dpsi],
+                ));
+            }
+        }
+    }
+    let d: Vec<f64> = (0..3).map(|i| target[i] - s.start_q[i]).collect();
+    orientations.push((
+        "terminal aimed".to_string(),
+        usize::MAX,
+        [
+            0.0,
+            (-d[2].atan2(d[0].hypot(d[1]))).clamp(-limit, limit),
+            d[1].atan2(d[0]),
+        ],
+    ));
+    let mut proxy = inst.clone();
+    proxy.variant = Variant::Strike;
+    proxy.spec.end_outputs.clear();
+    let proxy_sys = build_system(&proxy)?;
+    let results: Vec<(String, usize, OcpResult)> = orientations
+        .par_iter()
+        .filter_map(|(name, group, eta)| {
+            let mut spec = proxy.spec.clone();
+            let mut q = vec![0.0, 0.0, 0.0, eta[0], eta[1], eta[2]];
+            let n0 = nose(l1, &q);
+            for i in 0..3 {
+                q[i] = target[i] - n0[i];
+            }
+            spec.end_q = q.into_iter().map(Some).collect();
+            let r = ocp::solve(
+                proxy_sys.as_ref(),
+                &spec,
+                settings,
+                &StartPoint::Guess(Guess::Linear),
+            )
+            .ok()?;
+            (r.status == Status::Optimal).then(|| (name.clone(), *group, r))
+        })
+        .collect();
+    let mut ranked: Vec<&(String, usize, OcpResult)> = results.iter().collect();
+    ranked.sort_by(|a, b| a.2.objective.total_cmp(&b.2.objective));
+    let mut seeds: Vec<&(String, usize, OcpResult)> = Vec::new();
+    for r in ranked {
+        if seeds.len() < TERMINAL_SEEDS && seeds.iter().all(|k| k.1 != r.1) {
+            seeds.push(r);
+        }
+    }
+    seeds
+        .into_iter()
+        .map(|(name, _, r)| {
+            let g = TrajectoryGuess {
+                t: r.t.clone(),
+                q: r.q.clone(),
+                u: r.u.clone(),
+            };
+            trajectory_start(inst, nlp, name, &g, true)
+        })
+        .collect()
+}
+
 /// Solves a fish instance from the given starts.
 pub fn solve(
     inst: &FishInstance,
@@ -283,6 +386,9 @@ pub fn solve(
                 false,
             )?);
         }
+    }
+    if matches!(starts, Starts::Multistart(_)) && inst.variant == Variant::HeadOnly {
+        named.extend(terminal_orientation_starts(inst, &nlp, settings)?);
     }
     drop(nlp);
     let ms = multistart::solve(sys.as_ref(), &inst.spec, settings, &named)?;

@@ -179,7 +179,7 @@ fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
 #[test]
 fn the_default_multistart_finds_the_best_known_optimum_and_it_satisfies_the_spec() {
     let inst = reference();
-    let r = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     eprintln!(
         "reference instance: cost {:.6} from `{}`, reached by {} of {} starts in {:.1} ms",
         r.best.cost,
@@ -242,10 +242,10 @@ fn both_local_optima_agree_with_the_ipopt_reference() {
 #[test]
 fn underactuated_strikes_keep_their_missing_controls_at_zero_and_cost_more() {
     let inst = reference();
-    let full = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let full = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     for (mode, zero) in [(Actuation::RUA, [1usize, 5]), (Actuation::EUA, [0, 3])] {
         let under = inst.with_actuation(mode);
-        let r = solve_from(&under, Starts::Multistart(solve::DEFAULT_STARTS));
+        let r = solve_from(&under, Starts::Multistart(solve::default_starts(&under)));
         for u in &r.best.u {
             for i in zero {
                 assert_eq!(u[i], 0.0, "{} control {i}", mode.name);
@@ -268,7 +268,7 @@ fn underactuated_strikes_keep_their_missing_controls_at_zero_and_cost_more() {
 #[test]
 fn prescribing_the_optimal_final_velocity_returns_the_same_optimum() {
     let inst = reference();
-    let free = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let free = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let mut fixed = inst.clone();
     fixed.variant = Variant::FixedVelocity;
     fixed.spec.end_qdot = free.best.final_qdot.iter().map(|v| Some(*v)).collect();
@@ -281,7 +281,7 @@ fn prescribing_the_optimal_final_velocity_returns_the_same_optimum() {
     assert!((r.best.cost - free.best.cost).abs() <= 1e-8 * free.best.cost);
     assert!(dq < 1e-7);
     // And from a plain guess it finds the same optimum too (the branch is pinned by q̇_F).
-    let plain = solve_from(&fixed, Starts::Multistart(solve::DEFAULT_STARTS));
+    let plain = solve_from(&fixed, Starts::Multistart(solve::default_starts(&fixed)));
     assert!((plain.best.cost - free.best.cost).abs() <= 1e-6 * free.best.cost);
 }
 
@@ -307,7 +307,7 @@ fn gentle() -> FishInstance {
 fn the_head_only_strike_is_no_costlier_than_the_full_terminal_one() {
     // On a gentle manoeuvre: converged, and cheaper.
     let inst = gentle();
-    let full = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let full = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let head = head_only_of(&inst, &full);
     let r = solve_from(&head, Starts::Trajectory(as_guess(&full)));
     let target = full.final_nose;
@@ -327,7 +327,7 @@ fn the_head_only_strike_is_no_costlier_than_the_full_terminal_one() {
     // On the reference instance's reversal (the free orientation pitches the
     // body towards the Euler-angle singularity, spec §6): certified too.
     let inst = reference();
-    let full = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let full = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let head = head_only_of(&inst, &full);
     let r = solve_from(&head, Starts::Trajectory(as_guess(&full)));
     let theta_max = r.best.q.iter().map(|q| q[4].abs()).fold(0.0, f64::max);
@@ -377,7 +377,7 @@ fn a_head_only_strike_converges_from_the_straight_line() {
     assert!(dn < 1e-9 && worst < 1e-9);
     assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
     // The default multistart (shaped starts and full-terminal seeds) is no costlier.
-    let best = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let best = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     assert!(best.best.cost <= r.best.cost * (1.0 + 1e-9));
 }
 
@@ -391,7 +391,7 @@ fn the_time_free_optimum_with_its_duration_fixed_gives_the_same_cost() {
         max_duration: 1.5,
         weight: 1.0e5,
     });
-    let r = solve_from(&free, Starts::Multistart(solve::DEFAULT_STARTS));
+    let r = solve_from(&free, Starts::Multistart(solve::default_starts(&free)));
     let mut fixed = inst.clone();
     fixed.spec.duration = r.best.duration;
     let g = solve_from(&fixed, Starts::Trajectory(as_guess(&r)));
@@ -444,7 +444,7 @@ fn on_an_instance_with_a_single_optimum_linear_and_quadratic_guesses_agree() {
 #[test]
 fn the_cost_converges_at_second_order_along_one_branch() {
     let inst = reference();
-    let best = solve_from(&inst, Starts::Multistart(solve::DEFAULT_STARTS));
+    let best = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let costs: Vec<(f64, f64)> = [10usize, 20, 40, 80]
         .iter()
         .map(|&n| {

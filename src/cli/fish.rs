@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use dmoc::plot::{Chart, Series, write_svg};
 use dmoc::problems::fish::body::Body;
 use dmoc::problems::fish::instance::{self, Actuation, FishInstance};
-use dmoc::problems::fish::solve::{self, DEFAULT_STARTS, Starts, StrikeResult, TrajectoryGuess};
+use dmoc::problems::fish::solve::{self, Starts, StrikeResult, TrajectoryGuess};
 use dmoc::sqp::{Settings, Status};
 use dmoc::transcription::Guess;
 
@@ -54,7 +54,7 @@ pub struct StrikeArgs {
     /// Initial guess: `linear`, `quadratic`, or a result JSON file to start from (resampled to N).
     #[arg(long)]
     guess: Option<String>,
-    /// Number of starts of the multistart (default 6; 1 with --guess).
+    /// Number of starts of the multistart (default 6, 10 for an underactuated mode; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
     /// Write the result as JSON.
@@ -146,7 +146,7 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
         });
     }
     let starts = match (a.guess.as_deref(), a.multistart) {
-        (None, k) => Starts::Multistart(k.unwrap_or(DEFAULT_STARTS)),
+        (None, k) => Starts::Multistart(k.unwrap_or_else(|| solve::default_starts(&inst))),
         (Some(g), k) => {
             if k.is_some_and(|k| k != 1) {
                 return Err(CliError(

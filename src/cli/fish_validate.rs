@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 
 use dmoc::plot::{Axis, Chart, Series, write_svg};
-use dmoc::problems::fish::solve::{self, DEFAULT_STARTS, Starts, TrajectoryGuess};
+use dmoc::problems::fish::solve::{self, Starts, TrajectoryGuess};
 use dmoc::problems::fish::validation::{
     Kirchhoff, fitted_order, forward_discrepancy, inverse_discrepancy,
 };
@@ -42,7 +42,11 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         ));
     }
     let settings = Settings::default();
-    let reference = solve::solve(&inst, &Starts::Multistart(DEFAULT_STARTS), &settings)?;
+    let reference = solve::solve(
+        &inst,
+        &Starts::Multistart(solve::default_starts(&inst)),
+        &settings,
+    )?;
     if reference.best.status != Status::Optimal {
         return Err(CliError(format!(
             "the instance itself (N = {}) did not solve: {}",

@@ -45,8 +45,23 @@ pub const STARTS: [StartShape; 10] = [
     ("surge", Guess::Linear, Some((0, 2.0))),
 ];
 
-/// The default number of starts of `dmoc fish strike`.
+/// The default number of starts of `dmoc fish strike` (fully actuated).
 pub const DEFAULT_STARTS: usize = 6;
+
+/// The default for an underactuated mode: every shaped start. Measured on
+/// six random `eua` instances: with the first six starts the best of all
+/// ten was missed twice (by 14 % and 5 %), both times found by a pitching
+/// start, which converges in 12–25 iterations.
+pub const UNDERACTUATED_STARTS: usize = STARTS.len();
+
+/// The default number of shaped starts for the instance.
+pub fn default_starts(inst: &FishInstance) -> usize {
+    if inst.actuation.mask == Actuation::FULL.mask {
+        DEFAULT_STARTS
+    } else {
+        UNDERACTUATED_STARTS
+    }
+}
 
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]

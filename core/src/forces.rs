@@ -40,7 +40,7 @@ pub fn input_matrix_jet<const KB: usize, F: VectorFn>(
         .filter(|b| b.m == n * m && b.k == KB)
         .unwrap_or_else(|| CompactJet::new(n * m, KB));
     jet::vector_jet_compact(input, q, active, order, None, &mut bj);
-    out.zero();
+    out.clear(order);
     for i in 0..n {
         out.value[i] = (0..m).map(|j| bj.value[i * m + j] * u[j]).sum();
     }

@@ -140,7 +140,8 @@ impl VectorJet {
         self.hess.fill(0.0);
         self.third.fill(0.0);
     }
-    fn clear(&mut self, order: Order) {
+    /// Sets to zero what a jet of `order` holds.
+    pub fn clear(&mut self, order: Order) {
         self.value.fill(0.0);
         if order >= Order::Gradient {
             self.jac.fill(0.0);
@@ -414,34 +415,47 @@ pub fn vector_jet_compact<const K: usize, F: VectorFn>(
 ) {
     let m = out.m;
     debug_assert_eq!(out.k, K);
+    // Only the levels the order asks for are written (and read by the
+    // callers): a value-only evaluation does not touch the derivative arrays.
+    let (want_g, want_h, want_t) = (
+        order >= Order::Gradient || w.is_some(),
+        order >= Order::Hessian || w.is_some(),
+        w.is_some(),
+    );
     let mut write = |r: usize,
                      re: f64,
                      g: Option<[f64; K]>,
                      h: Option<[[f64; K]; K]>,
                      t: Option<[[f64; K]; K]>| {
         out.value[r] = re;
-        let gj = &mut out.jac[r * K..(r + 1) * K];
-        match g {
-            Some(g) => gj.copy_from_slice(&g),
-            None => gj.fill(0.0),
-        }
-        let hs = &mut out.hess[r * K * K..(r + 1) * K * K];
-        match h {
-            Some(h) => {
-                for a in 0..K {
-                    hs[a * K..(a + 1) * K].copy_from_slice(&h[a]);
-                }
+        if want_g {
+            let gj = &mut out.jac[r * K..(r + 1) * K];
+            match g {
+                Some(g) => gj.copy_from_slice(&g),
+                None => gj.fill(0.0),
             }
-            None => hs.fill(0.0),
         }
-        let ts = &mut out.third[r * K * K..(r + 1) * K * K];
-        match t {
-            Some(t) => {
-                for a in 0..K {
-                    ts[a * K..(a + 1) * K].copy_from_slice(&t[a]);
+        if want_h {
+            let hs = &mut out.hess[r * K * K..(r + 1) * K * K];
+            match h {
+                Some(h) => {
+                    for a in 0..K {
+                        hs[a * K..(a + 1) * K].copy_from_slice(&h[a]);
+                    }
                 }
+                None => hs.fill(0.0),
             }
-            None => ts.fill(0.0),
+        }
+        if want_t {
+            let ts = &mut out.third[r * K * K..(r + 1) * K * K];
+            match t {
+                Some(t) => {
+                    for a in 0..K {
+                        ts[a * K..(a + 1) * K].copy_from_slice(&t[a]);
+                    }
+                }
+                None => ts.fill(0.0),
+            }
         }
     };
     match (order, w) {

@@ -403,6 +403,18 @@ impl CompactJet {
     }
 }
 
+/// Copies a `K × K` block row-major into `dst`, or zeros it when absent.
+fn put_square<const K: usize>(dst: &mut [f64], src: Option<[[f64; K]; K]>) {
+    match src {
+        Some(m) => {
+            for (a, row) in m.iter().enumerate() {
+                dst[a * K..(a + 1) * K].copy_from_slice(row);
+            }
+        }
+        None => dst.fill(0.0),
+    }
+}
+
 /// Compact jet of a vector function to `order`, or with `D³f[w]` when `w` is
 /// given, differentiating only the `K` variables in `active`.
 pub fn vector_jet_compact<const K: usize, F: VectorFn>(
@@ -436,26 +448,10 @@ pub fn vector_jet_compact<const K: usize, F: VectorFn>(
             }
         }
         if want_h {
-            let hs = &mut out.hess[r * K * K..(r + 1) * K * K];
-            match h {
-                Some(h) => {
-                    for a in 0..K {
-                        hs[a * K..(a + 1) * K].copy_from_slice(&h[a]);
-                    }
-                }
-                None => hs.fill(0.0),
-            }
+            put_square(&mut out.hess[r * K * K..(r + 1) * K * K], h);
         }
         if want_t {
-            let ts = &mut out.third[r * K * K..(r + 1) * K * K];
-            match t {
-                Some(t) => {
-                    for a in 0..K {
-                        ts[a * K..(a + 1) * K].copy_from_slice(&t[a]);
-                    }
-                }
-                None => ts.fill(0.0),
-            }
+            put_square(&mut out.third[r * K * K..(r + 1) * K * K], t);
         }
     };
     match (order, w) {

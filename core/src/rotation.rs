@@ -75,12 +75,19 @@ pub fn vec3<D: Dual>(
 }
 
 /// `A diag(d) Aᵀ` for a 3 × 3 `A` and constant `d`: a congruence with a diagonal matrix.
+///
+/// The result is symmetric: the upper triangle is computed, the lower copied.
 pub fn congruence_diag<D: Dual>(a: &Matrix3<Real<D>>, d: [f64; 3]) -> Matrix3<Real<D>> {
-    Matrix3::from_fn(|i, j| {
-        (0..3)
-            .map(|k| a[(i, k)] * d[k] * a[(j, k)])
-            .fold(Real::constant(0.0), |s, x| s + x)
-    })
+    let mut out = Matrix3::from_element(Real::constant(0.0));
+    for i in 0..3 {
+        let ad: [Real<D>; 3] = std::array::from_fn(|k| a[(i, k)] * d[k]);
+        for j in i..3 {
+            let e = ad[0] * a[(j, 0)] + ad[1] * a[(j, 1)] + ad[2] * a[(j, 2)];
+            out[(i, j)] = e;
+            out[(j, i)] = e;
+        }
+    }
+    out
 }
 
 #[cfg(test)]

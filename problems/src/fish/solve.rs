@@ -121,7 +121,7 @@ pub struct StrikeResult {
     pub best_start: String,
     /// How many starts reached it.
     pub reached_best: usize,
-    /// Wall-clock seconds of all starts together.
+    /// Wall-clock seconds of the whole solve: every start, and the solves that seed starts.
     pub total_seconds: f64,
     /// The nose `b + R (l1, 0, 0)ᵀ` at the last node.
     pub final_nose: [f64; 3],
@@ -266,9 +266,11 @@ pub fn trajectory_start(
 /// of yaw and pitch from the start orientation.
 const YAW_OFFSETS: [f64; 7] = [0.0, 0.8, -0.8, 1.6, -1.6, PI, -PI];
 const ROLL_OFFSETS: [f64; 3] = [0.0, PI, -PI];
-const PITCH_OFFSETS: [f64; 3] = [0.0, 0.6, -0.6];
+const PITCH_OFFSETS: [f64; 1] = [0.0];
 /// How many of the best full-terminal optima seed the head-only solve.
 const TERMINAL_SEEDS: usize = 5;
+/// Iteration limit of the full-terminal solves behind the seeds.
+const PROXY_ITERATIONS: usize = 40;
 
 /// Starts for the head-only terminal (§4.1 of the paper): full-terminal
 /// optima for a grid of final orientations, the best few of them.
@@ -280,9 +282,14 @@ const TERMINAL_SEEDS: usize = 5;
 /// strike (orientation `η_F` fixed, body placed so that the nose is on the
 /// target) solves in a handful of iterations, and its optimum is feasible for
 /// the head-only problem, so a head-only solve started there ends no
-/// costlier. The grid: yaw `ψ_I + {0, ±0.8, ±1.6, π}`, pitch
-/// `θ_I + {0, ±0.6}` (kept 0.1 rad inside the pitch bound), roll `φ_I`, and
-/// the orientation that points the body from the start at the target.
+/// costlier. The grid (22 orientations): roll `φ_I + {0, ±π}` (the two
+/// windings of turning over), yaw `ψ_I + {0, ±0.8, ±1.6, ±π}`, pitch `θ_I`
+/// (kept 0.1 rad inside the pitch bound), and the orientation that points the
+/// body from the start at the target. The seeds are the best optima of
+/// distinct (roll, yaw) cells. On six random head-only instances the seeds
+/// found a better optimum than the shaped starts once (849.38 against
+/// 884.74) and matched it on four; a pitch grid `θ_I + {0, ±0.6}` (64
+/// solves) found nothing more and tripled the seeding time.
 fn terminal_orientation_starts(
     inst: &FishInstance,
     nlp: &Dmoc<'_>,
@@ -323,6 +330,14 @@ fn terminal_orientation_starts(
     proxy.variant = Variant::Strike;
     proxy.spec.end_outputs.clear();
     let proxy_sys = build_system(&proxy)?;
+    // A full-terminal strike converges in 5–30 iterations where it is a good
+    // seed at all; the rest (rolled or reversed orientations that fight the
+    // start's momentum) are cut off rather than solved to the end.
+    let proxy_settings = Settings {
+        max_iterations: settings.max_iterations.min(PROXY_ITERATIONS),
+        verbose: false,
+        ..settings.clone()
+    };
     let results: Vec<(String, usize, OcpResult)> = orientations
         .par_iter()
         .filter_map(|(name, group, eta)| {
@@ -336,7 +351,7 @@ fn terminal_orientation_starts(
             let r = ocp::solve(
                 proxy_sys.as_ref(),
                 &spec,
-                settings,
+                &proxy_settings,
                 &StartPoint::Guess(Guess::Linear),
             )
             .ok()?;
@@ -370,6 +385,7 @@ pub fn solve(
     starts: &Starts,
     settings: &Settings,
 ) -> Result<StrikeResult, FishError> {
+    let t0 = std::time::Instant::now();
     let sys = build_system(inst)?;
     let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
     let mut named: Vec<NamedStart> = match starts {
@@ -426,7 +442,7 @@ pub fn solve(
                 ms.runs.clone(),
                 &named[i].name,
                 0,
-                ms.seconds,
+                t0.elapsed().as_secs_f64(),
             )),
             None => Err(FishError::NoOptimum(
                 ms.runs
@@ -444,7 +460,7 @@ pub fn solve(
         ms.runs,
         &named[best_idx].name,
         reached_best,
-        ms.seconds,
+        t0.elapsed().as_secs_f64(),
     ))
 }
 

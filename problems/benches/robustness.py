@@ -1,0 +1,122 @@
+#!/usr/bin/env python3
+"""How often the default multistart of `dmoc fish strike` misses the best optimum.
+
+Draws random fish instances of every kind (full terminal with each actuation
+mode, fixed end velocity, head-only terminal, time-free), solves each with the
+default multistart and with all ten shaped starts (`--multistart 10`), and
+reports per instance both statuses, both costs, how many starts reached the
+best, and the time. An instance is flagged `MISSED` when ten starts found a
+cheaper optimum than the default, `NOT-OPTIMAL` when the default ended without
+an optimum. Writes a CSV next to the table.
+
+    cargo build --release
+    problems/benches/robustness.py --seed 1 --count 4 --out robustness.csv
+
+Instances are drawn inside the paper's ranges: semi-axes L1 in [3.5, 5],
+L2 in [0.3, 0.5], L3 in [0.7, 1] cm; cruising at 6-12 cm/s with small start
+angles; targets within a few centimetres; durations 0.4-0.9 s; N = 40.
+"""
+
+import argparse
+import csv
+import json
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+
+KINDS = ["full", "rua", "eua", "nose", "free", "qdot"]
+
+
+def instance(rng, kind):
+    axes = [rng.uniform(3.5, 5.0), rng.uniform(0.3, 0.5), rng.uniform(0.7, 1.0)]
+    q0 = [0, 0, 0] + [rng.uniform(-0.2, 0.2), rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2)]
+    qd0 = [rng.uniform(6, 12), rng.uniform(-1, 1), rng.uniform(-2, 1), 0, 0, 0]
+    qf = [rng.uniform(-4, 2), rng.uniform(-2, 2), rng.uniform(-0.5, 2),
+          rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.5), rng.uniform(-0.8, 0.8)]
+    duration = rng.uniform(0.4, 0.9)
+    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = 40\n"
+    if kind == "free":
+        text += "free = true\ntime_weight = 1.0e5\nduration_bounds = [0.2, 1.5]\n"
+    text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
+    if kind == "nose":
+        text += f"nose = [{qf[0] + axes[0]}, {qf[1]}, {qf[2]}]\n"
+    else:
+        text += f"q = {qf}\n"
+    if kind == "qdot":
+        qdf = [rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(4)] + [rng.uniform(-3, 3)]
+        text += f"qdot = {qdf}\n"
+    mode = kind if kind in ("rua", "eua") else "full"
+    text += f'[actuation]\nmode = "{mode}"\n'
+    return text
+
+
+def solve(binary, path, extra):
+    out = path + ".json"
+    t0 = time.time()
+    p = subprocess.run([binary, "fish", "strike", path, "--out", out] + extra,
+                       capture_output=True, text=True, timeout=900)
+    wall = time.time() - t0
+    try:
+        with open(out) as f:
+            r = json.load(f)
+        return r["status"], r["objective"], r["reached_best"], len(r["starts"]), wall
+    except (OSError, ValueError, KeyError):
+        last = (p.stderr.strip().splitlines() or ["no output"])[-1]
+        return f"error: {last[:80]}", float("nan"), 0, 0, wall
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--count", type=int, default=4, help="instances per kind")
+    ap.add_argument("--kinds", default=",".join(KINDS))
+    ap.add_argument("--binary", default=os.path.join(os.path.dirname(__file__),
+                                                     "../../target/release/dmoc"))
+    ap.add_argument("--out", default="robustness.csv")
+    a = ap.parse_args()
+    kinds = a.kinds.split(",")
+    bad = [k for k in kinds if k not in KINDS]
+    if bad:
+        sys.exit(f"unknown kind(s) {bad}; known: {KINDS}")
+    if not os.path.exists(a.binary):
+        sys.exit(f"{a.binary} not found: run `cargo build --release` first")
+    rng = random.Random(a.seed)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        print(f"{'instance':>12} {'default':>34} {'ten starts':>34}  flag", flush=True)
+        for i in range(a.count):
+            for kind in kinds:
+                text = instance(rng, kind)
+                path = os.path.join(tmp, f"{a.seed}_{i}_{kind}.toml")
+                with open(path, "w") as f:
+                    f.write(text)
+                d = solve(a.binary, path, [])
+                t = solve(a.binary, path, ["--multistart", "10"])
+                flag = ""
+                if d[0] != "optimal":
+                    flag = "NOT-OPTIMAL"
+                elif t[0] == "optimal" and t[1] < d[1] * (1 - 1e-6):
+                    flag = f"MISSED by {100 * (d[1] / t[1] - 1):.1f} %"
+                name = f"{a.seed}_{i}_{kind}"
+                print(f"{name:>12} {d[0]:>10} {d[1]:14.4f} {d[2]:>2}/{d[3]:<2} {d[4]:5.2f}s"
+                      f" {t[0]:>10} {t[1]:14.4f} {t[2]:>2}/{t[3]:<2} {t[4]:5.2f}s  {flag}", flush=True)
+                rows.append(dict(instance=name, kind=kind, default_status=d[0],
+                                 default_objective=d[1], default_reached=d[2],
+                                 default_starts=d[3], default_seconds=round(d[4], 3),
+                                 ten_status=t[0], ten_objective=t[1], ten_reached=t[2],
+                                 ten_starts=t[3], ten_seconds=round(t[4], 3), flag=flag,
+                                 toml=text))
+    with open(a.out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    missed = sum(1 for r in rows if r["flag"])
+    print(f"{len(rows)} instances, {missed} flagged; table in {a.out}")
+    return 1 if any(r["flag"] == "NOT-OPTIMAL" for r in rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

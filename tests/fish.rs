@@ -22,11 +22,7 @@ fn solve_from(inst: &FishInstance, starts: Starts) -> StrikeResult {
 }
 
 fn as_guess(r: &StrikeResult) -> TrajectoryGuess {
-    TrajectoryGuess {
-        t: r.best.t.clone(),
-        q: r.best.q.clone(),
-        u: r.best.u.clone(),
-    }
+    TrajectoryGuess::of(&r.best)
 }
 
 // ---------------------------------------------------------------------------

@@ -53,11 +53,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             inst.spec.nodes, reference.best.message
         )));
     }
-    let branch = TrajectoryGuess {
-        t: reference.best.t.clone(),
-        q: reference.best.q.clone(),
-        u: reference.best.u.clone(),
-    };
+    let branch = TrajectoryGuess::of(&reference.best);
     let k = Kirchhoff::from_body(&inst.body);
     let q_start: [f64; 6] = std::array::from_fn(|i| inst.spec.start_q[i]);
     let qdot_start: [f64; 6] = std::array::from_fn(|i| inst.spec.start_qdot[i]);

@@ -85,6 +85,17 @@ pub struct TrajectoryGuess {
     pub u: Vec<Vec<f64>>,
 }
 
+impl TrajectoryGuess {
+    /// The trajectory of a solve's result.
+    pub fn of(r: &OcpResult) -> Self {
+        TrajectoryGuess {
+            t: r.t.clone(),
+            q: r.q.clone(),
+            u: r.u.clone(),
+        }
+    }
+}
+
 /// Why a fish solve could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FishError {
@@ -161,16 +172,21 @@ pub fn nose(l1: f64, q: &[f64]) -> [f64; 3] {
 fn guess_end(inst: &FishInstance) -> Vec<f64> {
     let s = &inst.spec;
     if let Some((_, target)) = s.end_outputs.first() {
-        let eta = &s.start_q[3..6];
-        let mut q = vec![0.0, 0.0, 0.0, eta[0], eta[1], eta[2]];
-        let n0 = nose(inst.body.semi_axes[0], &q);
-        for i in 0..3 {
-            q[i] = target[i] - n0[i];
-        }
-        q
+        let eta = [s.start_q[3], s.start_q[4], s.start_q[5]];
+        body_at_nose(inst.body.semi_axes[0], target, &eta)
     } else {
         s.end_q.iter().map(|v| v.expect("full terminal")).collect()
     }
+}
+
+/// The configuration with orientation `η` whose nose is at `target`.
+fn body_at_nose(l1: f64, target: &[f64], eta: &[f64; 3]) -> Vec<f64> {
+    let mut q = vec![0.0, 0.0, 0.0, eta[0], eta[1], eta[2]];
+    let n0 = nose(l1, &q);
+    for i in 0..3 {
+        q[i] = target[i] - n0[i];
+    }
+    q
 }
 
 /// The named start `k` of [`STARTS`] for the instance.
@@ -263,10 +279,9 @@ pub fn trajectory_start(
 }
 
 /// Final orientations tried by [`terminal_orientation_starts`], as offsets
-/// of yaw and pitch from the start orientation.
-const YAW_OFFSETS: [f64; 7] = [0.0, 0.8, -0.8, 1.6, -1.6, PI, -PI];
+/// of roll and yaw from the start orientation.
 const ROLL_OFFSETS: [f64; 3] = [0.0, PI, -PI];
-const PITCH_OFFSETS: [f64; 1] = [0.0];
+const YAW_OFFSETS: [f64; 7] = [0.0, 0.8, -0.8, 1.6, -1.6, PI, -PI];
 /// How many of the best full-terminal optima seed the head-only solve.
 const TERMINAL_SEEDS: usize = 5;
 /// Iteration limit of the full-terminal solves behind the seeds.
@@ -302,18 +317,15 @@ fn terminal_orientation_starts(
     let l1 = inst.body.semi_axes[0];
     let eta0 = [s.start_q[3], s.start_q[4], s.start_q[5]];
     let limit = 84f64.to_radians() - 0.1;
-    // (name, winding group, orientation): seeds come from distinct groups.
+    // (name, cell, orientation): seeds come from distinct cells.
     let mut orientations: Vec<(String, usize, [f64; 3])> = Vec::new();
     for (i, dphi) in ROLL_OFFSETS.iter().enumerate() {
         for (j, dpsi) in YAW_OFFSETS.iter().enumerate() {
-            for dtheta in PITCH_OFFSETS {
-                let theta = (eta0[1] + dtheta).clamp(-limit, limit);
-                orientations.push((
-                    format!("terminal φ{dphi:+.1} ψ{dpsi:+.1} θ{dtheta:+.1}"),
-                    i * YAW_OFFSETS.len() + j,
-                    [eta0[0] + dphi, theta, eta0[2] + dpsi],
-                ));
-            }
+            orientations.push((
+                format!("terminal φ{dphi:+.1} ψ{dpsi:+.1}"),
+                i * YAW_OFFSETS.len() + j,
+                [eta0[0] + dphi, eta0[1].clamp(-limit, limit), eta0[2] + dpsi],
+            ));
         }
     }
     let d: Vec<f64> = (0..3).map(|i| target[i] - s.start_q[i]).collect();
@@ -342,12 +354,10 @@ fn terminal_orientation_starts(
         .par_iter()
         .filter_map(|(name, group, eta)| {
             let mut spec = proxy.spec.clone();
-            let mut q = vec![0.0, 0.0, 0.0, eta[0], eta[1], eta[2]];
-            let n0 = nose(l1, &q);
-            for i in 0..3 {
-                q[i] = target[i] - n0[i];
-            }
-            spec.end_q = q.into_iter().map(Some).collect();
+            spec.end_q = body_at_nose(l1, target, eta)
+                .into_iter()
+                .map(Some)
+                .collect();
             let r = ocp::solve(
                 proxy_sys.as_ref(),
                 &spec,
@@ -368,14 +378,7 @@ fn terminal_orientation_starts(
     }
     seeds
         .into_iter()
-        .map(|(name, _, r)| {
-            let g = TrajectoryGuess {
-                t: r.t.clone(),
-                q: r.q.clone(),
-                u: r.u.clone(),
-            };
-            trajectory_start(inst, nlp, name, &g, true)
-        })
+        .map(|(name, _, r)| trajectory_start(inst, nlp, name, &TrajectoryGuess::of(r), true))
         .collect()
 }
 
@@ -404,16 +407,11 @@ pub fn solve(
     if matches!(starts, Starts::Multistart(_)) && inst.actuation.mask != Actuation::FULL.mask {
         let full = inst.with_actuation(Actuation::FULL);
         if let Ok(r) = solve(&full, &Starts::Multistart(2), settings) {
-            let g = TrajectoryGuess {
-                t: r.best.t.clone(),
-                q: r.best.q.clone(),
-                u: r.best.u.clone(),
-            };
             named.push(trajectory_start(
                 inst,
                 &nlp,
                 "full-actuation optimum",
-                &g,
+                &TrajectoryGuess::of(&r.best),
                 false,
             )?);
         }

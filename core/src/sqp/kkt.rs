@@ -574,7 +574,11 @@ impl Kkt {
                 });
             }
             if inertia.tiny > 0 && delta_c == 0.0 {
+                // Dependent constraint rows: retry this δ_w with δ_c on
+                // before growing it (growing it first let δ_w ratchet up by
+                // 8/3 per iteration on an `eua` strike, to 1e39).
                 delta_c = settings.delta_c;
+                continue;
             }
             delta_w *= if self.last_delta_w == 0.0 {
                 settings.first_growth

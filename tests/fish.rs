@@ -456,3 +456,48 @@ fn the_cost_converges_at_second_order_along_one_branch() {
         assert!((3.3..4.8).contains(r), "ratio {r}");
     }
 }
+
+/// A random `eua` instance on which the KKT's tiny-pivot test (then at
+/// `1e-14 · max|K|`) took the small Schur complements of the yaw rows for
+/// zero: six of its eleven default starts crept on convexified QP steps to
+/// the iteration limit (21 s in all).
+const CREEPING_EUA: &str = r#"
+[body]
+semi_axes = [4.438600337356053, 0.39877507339737905, 0.7946114936089737]
+[time]
+duration = 0.4679405793740938
+nodes = 40
+[start]
+q = [0, 0, 0, 0.13564736497969043, 0.2892219034944907, -0.019009064673345677]
+qdot = [6.448075301739306, -0.9370284486096545, 0.6184871630569071, 0, 0, 0]
+[end]
+q = [-3.7510696048324688, 0.8345237160047989, 0.9264549008424341, -0.30555143774406485, 0.2915135217013879, -0.7694175763012704]
+[actuation]
+mode = "eua"
+"#;
+
+#[test]
+fn every_default_start_of_an_eua_strike_converges() {
+    let inst = instance::parse(CREEPING_EUA, "eua").unwrap();
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    let stuck: Vec<String> = r
+        .starts
+        .iter()
+        .filter(|s| s.status != Status::Optimal)
+        .map(|s| format!("{} {} after {} iterations", s.name, s.status, s.iterations))
+        .collect();
+    eprintln!(
+        "eua: cost {:.6}, reached by {} of {} starts in {:.2} s",
+        r.best.cost,
+        r.reached_best,
+        r.starts.len(),
+        r.total_seconds
+    );
+    assert!(stuck.is_empty(), "not optimal: {stuck:?}");
+    let (worst, cost) = independent_check(&inst, &r);
+    assert!(worst < 1e-9, "violation {worst:.3e}");
+    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
+    for u in &r.best.u {
+        assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
+    }
+}

@@ -170,6 +170,15 @@ fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
     (worst, cost)
 }
 
+/// Asserts that `r` meets spec §4–§5 to 1e-9 and reports its cost as
+/// recomputed; returns the largest violation.
+fn assert_meets_spec(inst: &FishInstance, r: &StrikeResult) -> f64 {
+    let (worst, cost) = independent_check(inst, r);
+    assert!(worst < 1e-9, "violation {worst:.3e}");
+    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
+    worst
+}
+
 // ---------------------------------------------------------------------------
 
 #[test]
@@ -334,9 +343,7 @@ fn the_head_only_strike_is_no_costlier_than_the_full_terminal_one() {
         full.best.cost,
         84f64.to_radians()
     );
-    let (worst, cost) = independent_check(&head, &r);
-    assert!(worst < 1e-9, "violation {worst:.3e}");
-    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
+    assert_meets_spec(&head, &r);
     assert!(r.best.cost <= full.best.cost);
 }
 
@@ -365,13 +372,12 @@ fn a_head_only_strike_converges_from_the_straight_line() {
     let dn = (0..3)
         .map(|i| (r.final_nose[i] - target[i]).abs())
         .fold(0.0, f64::max);
-    let (worst, cost) = independent_check(&inst, &r);
+    let worst = assert_meets_spec(&inst, &r);
     eprintln!(
         "head-only from the straight line: {} iterations, cost {:.6}, nose error {dn:.1e}, violation {worst:.1e}",
         r.best.iterations, r.best.cost
     );
-    assert!(dn < 1e-9 && worst < 1e-9);
-    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
+    assert!(dn < 1e-9);
     // The default multistart (shaped starts and full-terminal seeds) is no costlier.
     let best = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     assert!(best.best.cost <= r.best.cost * (1.0 + 1e-9));
@@ -494,9 +500,7 @@ fn every_default_start_of_an_eua_strike_converges() {
         r.total_seconds
     );
     assert!(stuck.is_empty(), "not optimal: {stuck:?}");
-    let (worst, cost) = independent_check(&inst, &r);
-    assert!(worst < 1e-9, "violation {worst:.3e}");
-    assert!((cost - r.best.cost).abs() <= 1e-12 * cost);
+    assert_meets_spec(&inst, &r);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }

@@ -200,15 +200,7 @@ impl Solver {
             let step = match computed {
                 Ok(s) => s,
                 Err(e) => {
-                    if current.theta > 0.0
-                        && infeasible_stationary(
-                            &model,
-                            &pt,
-                            current.theta,
-                            settings.constraint_tol,
-                            1e-4,
-                        )
-                    {
+                    if stuck_infeasible(&model, &pt, current.theta, &settings) {
                         break (
                             Status::LocallyInfeasible,
                             format!(
@@ -277,15 +269,7 @@ impl Solver {
             last.penalty = nu;
             last.step_kind = Some(step.kind);
             let Some((alpha, x_new, f_new, c_new, soc)) = outcome else {
-                if current.theta > 0.0
-                    && infeasible_stationary(
-                        &model,
-                        &pt,
-                        current.theta,
-                        settings.constraint_tol,
-                        1e-4,
-                    )
-                {
+                if stuck_infeasible(&model, &pt, current.theta, &settings) {
                     break (
                         Status::LocallyInfeasible,
                         format!(
@@ -389,6 +373,12 @@ fn record(iteration: usize, pt: &Point, meas: &Measures, s_f: f64, nu: f64) -> I
 ///
 /// `slack` is the relative reduction below which it counts as none
 /// (`1e-6` while iterating; looser, `1e-4`, once the line search has failed).
+/// Whether a solver that cannot move on stands at a stationary point of a
+/// positive constraint violation (tolerance `1e-4` on its first-order test).
+fn stuck_infeasible(model: &Model, pt: &Point, theta: f64, settings: &Settings) -> bool {
+    theta > 0.0 && infeasible_stationary(model, pt, theta, settings.constraint_tol, 1e-4)
+}
+
 fn infeasible_stationary(
     model: &Model,
     pt: &Point,

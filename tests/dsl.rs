@@ -133,6 +133,31 @@ mod arm {
     }
 }
 
+mod skewed {
+    dmoc::problem! {
+        /// A mass matrix written non-symmetrically and with structural zeros,
+        /// and an input matrix with zeros: `½ q̇ᵀ M q̇` sees the symmetric part
+        /// of `M` alone, and the engine reads its upper triangle and skips
+        /// the zeros — the fast jets must still agree with the generic path.
+        pub Skewed {
+            params { k = 2.0 }
+            coords { a, b, c }
+            controls { f, g }
+            mass_matrix {
+                let s = q.a.sin();
+                [
+                    [2.0 + s * s, 0.3 * q.b.cos(), 0.0],
+                    [0.1 * s, 1.5 + 0.2 * q.c.sin(), 0.0],
+                    [0.0, 0.4 * q.a.cos() * q.b, 1.0 + 0.5 * q.c.cos() * q.c.cos()],
+                ]
+            }
+            potential { k * (q.a * q.a + q.b * q.c) }
+            input_matrix { [[1.0, 0.0], [0.0, 0.0], [q.a.cos(), q.b * q.c]] }
+            cost { u.f * u.f + u.g * u.g }
+        }
+    }
+}
+
 use arm::{Arm, ArmAtRest, ArmControls, ArmCoords};
 use oscillator::{Oscillator, OscillatorControls, OscillatorCoords, OscillatorToPosition};
 
@@ -576,7 +601,7 @@ fn named_functions_of_a_mass_matrix_file() {
 
 #[test]
 fn derivatives_are_exact() {
-    let systems: [(&str, Box<dyn System>); 4] = [
+    let systems: [(&str, Box<dyn System>); 5] = [
         (
             "Oscillator",
             Box::new(Oscillator::with_params(&[]).unwrap()),
@@ -587,6 +612,10 @@ fn derivatives_are_exact() {
         ),
         ("Arm", Box::new(Arm::with_params(&[]).unwrap())),
         ("ArmAtRest", Box::new(ArmAtRest::with_params(&[]).unwrap())),
+        (
+            "Skewed",
+            Box::new(skewed::Skewed::with_params(&[]).unwrap()),
+        ),
     ];
     for (seed, (name, sys)) in systems.iter().enumerate() {
         let bad = check_system(sys.as_ref(), 5, 17 + seed as u64, 1e-6);

@@ -17,14 +17,18 @@ use std::cell::RefCell;
 
 use crate::jet::{self, CompactJet, Order, VectorFn, VectorJet};
 
+/// A compact jet of `B` and the list of all its entries (what is extracted).
+type Scratch = (CompactJet, Vec<usize>);
+
 thread_local! {
-    static SCRATCH: RefCell<Vec<CompactJet>> = const { RefCell::new(Vec::new()) };
+    static SCRATCH: RefCell<Vec<Scratch>> = const { RefCell::new(Vec::new()) };
 }
 
-/// Jet of `Q = B(q) u` over `x = (q, u)`; `input` evaluates the `n × m`
+/// Jet of `Q = B(q) u` over `x = (q, u)`; `input` evaluates the `NM = n × m`
 /// entries of `B` (row-major) from `q`, depending only on the `KB`
-/// coordinates in `active`.
-pub fn input_matrix_jet<const KB: usize, F: VectorFn>(
+/// coordinates in `active`. Entries of `B` that are identically zero are
+/// skipped.
+pub fn input_matrix_jet<const KB: usize, const NM: usize, F: VectorFn>(
     input: &F,
     active: &[usize; KB],
     n: usize,
@@ -35,39 +39,34 @@ pub fn input_matrix_jet<const KB: usize, F: VectorFn>(
     let m = x.len() - n;
     let d = n + m;
     let (q, u) = x.split_at(n);
-    let mut bj = SCRATCH
+    debug_assert_eq!(NM, n * m);
+    let mut scratch = SCRATCH
         .with(|s| s.borrow_mut().pop())
-        .filter(|b| b.m == n * m && b.k == KB)
-        .unwrap_or_else(|| CompactJet::new(n * m, KB));
-    jet::vector_jet_compact(input, q, active, order, None, &mut bj);
+        .filter(|b| b.0.m == NM && b.0.k == KB)
+        .unwrap_or_else(|| (CompactJet::new(NM, KB), (0..NM).collect()));
+    let (bj, all) = (&mut scratch.0, &scratch.1);
+    jet::vector_jet_compact::<KB, NM, _>(input, q, active, order, None, all, bj);
     out.clear(order);
-    for i in 0..n {
-        out.value[i] = (0..m).map(|j| bj.value[i * m + j] * u[j]).sum();
-    }
-    if order >= Order::Gradient {
-        for i in 0..n {
+    for &e in &bj.live {
+        let (i, j) = (e / m, e % m);
+        out.value[i] += bj.value[e] * u[j];
+        if order >= Order::Gradient {
             for (a, &ca) in active.iter().enumerate() {
-                out.jac[i * d + ca] = (0..m).map(|j| bj.jac(i * m + j, a) * u[j]).sum();
+                out.jac[i * d + ca] += bj.jac(e, a) * u[j];
             }
-            for j in 0..m {
-                out.jac[i * d + n + j] = bj.value[i * m + j];
-            }
+            out.jac[i * d + n + j] = bj.value[e];
         }
-    }
-    if order >= Order::Hessian {
-        for i in 0..n {
+        if order >= Order::Hessian {
             let block = &mut out.hess[i * d * d..(i + 1) * d * d];
             for (a, &ca) in active.iter().enumerate() {
                 for (b, &cb) in active.iter().enumerate() {
-                    block[ca * d + cb] = (0..m).map(|j| bj.hess(i * m + j, a, b) * u[j]).sum();
+                    block[ca * d + cb] += bj.hess(e, a, b) * u[j];
                 }
-                for j in 0..m {
-                    let v = bj.jac(i * m + j, a);
-                    block[ca * d + n + j] = v;
-                    block[(n + j) * d + ca] = v;
-                }
+                let v = bj.jac(e, a);
+                block[ca * d + n + j] = v;
+                block[(n + j) * d + ca] = v;
             }
         }
     }
-    SCRATCH.with(|s| s.borrow_mut().push(bj));
+    SCRATCH.with(|s| s.borrow_mut().push(scratch));
 }

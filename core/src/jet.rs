@@ -358,6 +358,13 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
 /// its `k` active variables only (no scatter): the engine's internal form for
 /// the mass-matrix and input-matrix paths, whose chain rules run over the
 /// active set.
+///
+/// Only the outputs a kernel was asked for are filled; of those, [`live`]
+/// lists the ones that are not identically zero at this point (a structural
+/// zero of a block-diagonal mass matrix is a constant with no derivative
+/// parts), so that chain rules can skip the rest.
+///
+/// [`live`]: CompactJet::live
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CompactJet {
     /// Number of outputs.
@@ -372,6 +379,8 @@ pub struct CompactJet {
     pub hess: Vec<f64>,
     /// D³f_r[w] restricted to the active set (m × k × k).
     pub third: Vec<f64>,
+    /// The filled outputs that are not identically zero, in the order asked for.
+    pub live: Vec<usize>,
 }
 
 impl CompactJet {
@@ -384,6 +393,7 @@ impl CompactJet {
             jac: vec![0.0; m * k],
             hess: vec![0.0; m * k * k],
             third: vec![0.0; m * k * k],
+            live: Vec::with_capacity(m),
         }
     }
     /// `∂f_r/∂x_{active[a]}`.
@@ -404,56 +414,57 @@ impl CompactJet {
 }
 
 /// Copies a `K × K` block row-major into `dst`, or zeros it when absent.
-fn put_square<const K: usize>(dst: &mut [f64], src: Option<[[f64; K]; K]>) {
+fn put_square<const K: usize, T: Copy>(
+    dst: &mut [f64],
+    src: &Option<nalgebra::SMatrix<T, K, K>>,
+    part: impl Fn(T) -> f64,
+) {
     match src {
         Some(m) => {
-            for (a, row) in m.iter().enumerate() {
-                dst[a * K..(a + 1) * K].copy_from_slice(row);
+            for a in 0..K {
+                for b in 0..K {
+                    dst[a * K + b] = part(m[(a, b)]);
+                }
             }
         }
         None => dst.fill(0.0),
     }
 }
 
-/// Compact jet of a vector function to `order`, or with `D³f[w]` when `w` is
-/// given, differentiating only the `K` variables in `active`.
-pub fn vector_jet_compact<const K: usize, F: VectorFn>(
+/// Copies a gradient into `dst`, or zeros it when absent.
+fn put_row<T: Copy>(dst: &mut [f64], src: Option<&[T]>, part: impl Fn(T) -> f64) {
+    match src {
+        Some(g) => {
+            for (d, &v) in dst.iter_mut().zip(g) {
+                *d = part(v);
+            }
+        }
+        None => dst.fill(0.0),
+    }
+}
+
+/// Compact jet of a vector function with `M` outputs to `order`, or with
+/// `D³f[w]` when `w` is given, differentiating only the `K` variables in
+/// `active`; only the outputs listed in `outputs` are extracted (a symmetric
+/// matrix needs its upper triangle only).
+pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
     f: &F,
     x: &[f64],
     active: &[usize; K],
     order: Order,
     w: Option<&[f64]>,
+    outputs: &[usize],
     out: &mut CompactJet,
 ) {
-    let m = out.m;
     debug_assert_eq!(out.k, K);
+    debug_assert_eq!(out.m, M);
+    out.live.clear();
     // Only the levels the order asks for are written (and read by the
     // callers): a value-only evaluation does not touch the derivative arrays.
-    let (want_g, want_h, want_t) = (
+    let (want_g, want_h) = (
         order >= Order::Gradient || w.is_some(),
         order >= Order::Hessian || w.is_some(),
-        w.is_some(),
     );
-    let mut write = |r: usize,
-                     re: f64,
-                     g: Option<[f64; K]>,
-                     h: Option<[[f64; K]; K]>,
-                     t: Option<[[f64; K]; K]>| {
-        out.value[r] = re;
-        if want_g {
-            let gj = &mut out.jac[r * K..(r + 1) * K];
-            match g {
-                Some(g) => gj.copy_from_slice(&g),
-                None => gj.fill(0.0),
-            }
-        }
-        if want_h {
-            put_square(&mut out.hess[r * K * K..(r + 1) * K * K], h);
-        }
-        if want_t {
-            put_square(&mut out.third[r * K * K..(r + 1) * K * K], t);
-        }
-    };
     match (order, w) {
         (_, Some(w)) => {
             let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
@@ -462,30 +473,33 @@ pub fn vector_jet_compact<const K: usize, F: VectorFn>(
                     Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a),
                 );
             }
-            let mut ys = vec![Real::constant(0.0); m];
+            let mut ys = [Real::constant(0.0); M];
             f.eval(&xs, &mut ys);
-            for (r, y) in ys.into_iter().enumerate() {
-                let y = y.0;
-                let g = y.v1.0.map(|g| std::array::from_fn(|a| g[a].re));
-                let (h, t) = match y.v2.0 {
-                    Some(h) => (
-                        Some(std::array::from_fn(|a| {
-                            std::array::from_fn(|b| h[(a, b)].re)
-                        })),
-                        Some(std::array::from_fn(|a| {
-                            std::array::from_fn(|b| h[(a, b)].eps)
-                        })),
-                    ),
-                    None => (None, None),
-                };
-                write(r, y.re.re, g, h, t);
+            for &r in outputs {
+                let y = &ys[r].0;
+                out.value[r] = y.re.re;
+                let (g, h) = (&y.v1.0, &y.v2.0);
+                if y.re.re != 0.0 || g.is_some() || h.is_some() {
+                    out.live.push(r);
+                }
+                put_row(
+                    &mut out.jac[r * K..(r + 1) * K],
+                    g.as_ref().map(|g| g.as_slice()),
+                    |d: Dual64| d.re,
+                );
+                let sq = r * K * K..(r + 1) * K * K;
+                put_square(&mut out.hess[sq.clone()], h, |d: Dual64| d.re);
+                put_square(&mut out.third[sq], h, |d: Dual64| d.eps);
             }
         }
         (Order::Value, None) => {
-            let mut ys = vec![Real::<f64>::constant(0.0); m];
+            let mut ys = [Real::<f64>::constant(0.0); M];
             f.eval(&constants(x), &mut ys);
-            for (r, y) in ys.into_iter().enumerate() {
-                write(r, y.re(), None, None, None);
+            for &r in outputs {
+                out.value[r] = ys[r].re();
+                if out.value[r] != 0.0 {
+                    out.live.push(r);
+                }
             }
         }
         (Order::Gradient, None) => {
@@ -493,11 +507,21 @@ pub fn vector_jet_compact<const K: usize, F: VectorFn>(
             for (a, &i) in active.iter().enumerate() {
                 xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
             }
-            let mut ys = vec![Real::constant(0.0); m];
+            let mut ys = [Real::constant(0.0); M];
             f.eval(&xs, &mut ys);
-            for (r, y) in ys.into_iter().enumerate() {
-                let g = y.0.eps.0.map(|g| std::array::from_fn(|a| g[a]));
-                write(r, y.0.re, g, None, None);
+            for &r in outputs {
+                let y = &ys[r].0;
+                out.value[r] = y.re;
+                if y.re != 0.0 || y.eps.0.is_some() {
+                    out.live.push(r);
+                }
+                if want_g {
+                    put_row(
+                        &mut out.jac[r * K..(r + 1) * K],
+                        y.eps.0.as_ref().map(|g| g.as_slice()),
+                        |d: f64| d,
+                    );
+                }
             }
         }
         (Order::Hessian, None) => {
@@ -505,15 +529,23 @@ pub fn vector_jet_compact<const K: usize, F: VectorFn>(
             for (a, &i) in active.iter().enumerate() {
                 xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
             }
-            let mut ys = vec![Real::constant(0.0); m];
+            let mut ys = [Real::constant(0.0); M];
             f.eval(&xs, &mut ys);
-            for (r, y) in ys.into_iter().enumerate() {
-                let y = y.0;
-                let g = y.v1.0.map(|g| std::array::from_fn(|a| g[a]));
-                let h =
-                    y.v2.0
-                        .map(|h| std::array::from_fn(|a| std::array::from_fn(|b| h[(a, b)])));
-                write(r, y.re, g, h, None);
+            for &r in outputs {
+                let y = &ys[r].0;
+                out.value[r] = y.re;
+                let (g, h) = (&y.v1.0, &y.v2.0);
+                if y.re != 0.0 || g.is_some() || h.is_some() {
+                    out.live.push(r);
+                }
+                put_row(
+                    &mut out.jac[r * K..(r + 1) * K],
+                    g.as_ref().map(|g| g.as_slice()),
+                    |d: f64| d,
+                );
+                if want_h {
+                    put_square(&mut out.hess[r * K * K..(r + 1) * K * K], h, |d: f64| d);
+                }
             }
         }
     }

@@ -78,6 +78,12 @@ pub fn general_jet<const K: usize, F: ScalarFn>(
 struct MassScratch {
     m: CompactJet,
     v: ScalarJet,
+    /// The upper triangle of `M`, as output indices `i n + j`, `i ≤ j`.
+    upper: Vec<usize>,
+    /// `M q̇` (n).
+    mv: Vec<f64>,
+    /// `M_a q̇` over the active coordinates (k × n).
+    mav: Vec<f64>,
 }
 
 thread_local! {
@@ -86,11 +92,19 @@ thread_local! {
 
 /// Jet of `L = ½ q̇ᵀ M(q) q̇ − V(q)` over `y = (q, q̇)`.
 ///
-/// `mass` evaluates the `n × n` entries of `M` (row-major) from `q`, depending
-/// only on the `KM` coordinates in `mass_active`; `potential` (if any) depends
-/// only on the `KV` coordinates in `potential_active`.
+/// `mass` evaluates the `NN = n × n` entries of `M` (row-major) from `q`,
+/// depending only on the `KM` coordinates in `mass_active`; `potential` (if
+/// any) depends only on the `KV` coordinates in `potential_active`. `M` is
+/// symmetric: only its upper triangle is read, and entries that are
+/// identically zero (the off-diagonal blocks of a rigid body) are skipped.
 #[allow(clippy::too_many_arguments)]
-pub fn mass_matrix_jet<const KM: usize, const KV: usize, FM: VectorFn, FV: ScalarFn>(
+pub fn mass_matrix_jet<
+    const KM: usize,
+    const KV: usize,
+    const NN: usize,
+    FM: VectorFn,
+    FV: ScalarFn,
+>(
     mass: &FM,
     mass_active: &[usize; KM],
     potential: Option<&FV>,
@@ -102,47 +116,67 @@ pub fn mass_matrix_jet<const KM: usize, const KV: usize, FM: VectorFn, FV: Scala
 ) {
     let n = y.len() / 2;
     debug_assert_eq!(out.dim(), 2 * n);
+    debug_assert_eq!(NN, n * n);
     let (q, v) = y.split_at(n);
     let mut scratch = SCRATCH
         .with(|s| s.borrow_mut().pop())
-        .filter(|s| s.m.m == n * n && s.m.k == KM)
+        .filter(|s| s.m.m == NN && s.m.k == KM)
         .unwrap_or_else(|| MassScratch {
-            m: CompactJet::new(n * n, KM),
+            m: CompactJet::new(NN, KM),
             v: ScalarJet::new(n),
+            upper: (0..n)
+                .flat_map(|i| (i..n).map(move |j| i * n + j))
+                .collect(),
+            mv: vec![0.0; n],
+            mav: vec![0.0; KM * n],
         });
-    let MassScratch { m: mj, v: vj } = &mut scratch;
     let order = if w.is_some() { Order::Hessian } else { order };
     let wq = w.map(|w| &w[..n]);
-    jet::vector_jet_compact(mass, q, mass_active, order, wq, mj);
+    let upper = std::mem::take(&mut scratch.upper);
+    jet::vector_jet_compact::<KM, NN, _>(mass, q, mass_active, order, wq, &upper, &mut scratch.m);
+    scratch.upper = upper;
     match (potential, wq) {
-        (None, _) => vj.clear(),
-        (Some(p), Some(wq)) => jet::scalar_jet3(p, q, potential_active, wq, vj),
-        (Some(p), None) => jet::scalar_jet(p, q, potential_active, order, vj),
+        (None, _) => scratch.v.clear(),
+        (Some(p), Some(wq)) => jet::scalar_jet3(p, q, potential_active, wq, &mut scratch.v),
+        (Some(p), None) => jet::scalar_jet(p, q, potential_active, order, &mut scratch.v),
     }
-    assemble(n, mass_active, mj, vj, v, order, w, out);
+    assemble(n, mass_active, &mut scratch, v, order, w, out);
     SCRATCH.with(|s| s.borrow_mut().push(scratch));
 }
 
 /// The chain rule of [`mass_matrix_jet`] (module header), in plain `f64`,
-/// over the active coordinates `act` of `M` (`a`, `b`, `c` index `act`).
-#[allow(clippy::too_many_arguments)]
-fn assemble(
+/// over the active coordinates `act` of `M` (`a`, `b`, `c` index `act`) and
+/// the live upper-triangle entries `e = (i, j)` of `M`: an off-diagonal entry
+/// stands for both `(i, j)` and `(j, i)`.
+fn assemble<const K: usize>(
     n: usize,
-    act: &[usize],
-    mj: &CompactJet,
-    vj: &ScalarJet,
+    act: &[usize; K],
+    s: &mut MassScratch,
     v: &[f64],
     order: Order,
     w: Option<&[f64]>,
     out: &mut ScalarJet,
 ) {
+    let MassScratch {
+        m: mj,
+        v: vj,
+        mv,
+        mav,
+        ..
+    } = s;
     let d = 2 * n;
-    let k = act.len();
-    let ent = |i: usize, j: usize| i * n + j;
+    let live = &mj.live;
+    let ij = |e: usize| (e / n, e % n);
     // M v
-    let mv: Vec<f64> = (0..n)
-        .map(|i| (0..n).map(|j| mj.value[ent(i, j)] * v[j]).sum())
-        .collect();
+    mv.fill(0.0);
+    for &e in live {
+        let (i, j) = ij(e);
+        let m = mj.value[e];
+        mv[i] += m * v[j];
+        if i != j {
+            mv[j] += m * v[i];
+        }
+    }
     out.value = 0.5 * (0..n).map(|i| v[i] * mv[i]).sum::<f64>() - vj.value;
     out.grad.fill(0.0);
     out.hess.fill(0.0);
@@ -151,10 +185,15 @@ fn assemble(
         return;
     }
     // (M_a v)_i = Σ_j ∂_a M_ij v_j
-    let mut mav = vec![0.0; k * n];
-    for a in 0..k {
-        for i in 0..n {
-            mav[a * n + i] = (0..n).map(|j| mj.jac(ent(i, j), a) * v[j]).sum();
+    mav.fill(0.0);
+    for &e in live {
+        let (i, j) = ij(e);
+        for a in 0..K {
+            let ma = mj.jac(e, a);
+            mav[a * n + i] += ma * v[j];
+            if i != j {
+                mav[a * n + j] += ma * v[i];
+            }
         }
     }
     for (a, &ca) in act.iter().enumerate() {
@@ -163,21 +202,23 @@ fn assemble(
     for i in 0..n {
         out.grad[i] -= vj.grad[i];
     }
-    out.grad[n..].copy_from_slice(&mv);
+    out.grad[n..].copy_from_slice(mv);
     if order == Order::Gradient {
         return;
     }
-    // vᵀ M_ab v, and the blocks qq̇ = M_a v, q̇q̇ = M.
-    for (a, &ca) in act.iter().enumerate() {
-        for (b, &cb) in act.iter().enumerate() {
-            let mut s = 0.0;
-            for i in 0..n {
-                for j in 0..n {
-                    s += v[i] * mj.hess(ent(i, j), a, b) * v[j];
-                }
+    // ½ vᵀ M_ab v (qq), M_a v (qq̇) and M (q̇q̇).
+    for &e in live {
+        let (i, j) = ij(e);
+        let c = if i == j { 0.5 } else { 1.0 } * v[i] * v[j];
+        for (a, &ca) in act.iter().enumerate() {
+            for (b, &cb) in act.iter().enumerate() {
+                out.hess[ca * d + cb] += c * mj.hess(e, a, b);
             }
-            out.hess[ca * d + cb] = 0.5 * s;
         }
+        out.hess[(n + i) * d + n + j] = mj.value[e];
+        out.hess[(n + j) * d + n + i] = mj.value[e];
+    }
+    for (a, &ca) in act.iter().enumerate() {
         for i in 0..n {
             let x = mav[a * n + i];
             out.hess[ca * d + n + i] = x;
@@ -187,42 +228,40 @@ fn assemble(
     for i in 0..n {
         for j in 0..n {
             out.hess[i * d + j] -= vj.hess[i * n + j];
-            out.hess[(n + i) * d + n + j] = mj.value[ent(i, j)];
         }
     }
     let Some(w) = w else { return };
     let (wq, wv) = w.split_at(n);
-    let wa: Vec<f64> = act.iter().map(|&c| wq[c]).collect();
-    // q̇q̇ block: Σ_c M_c w_c
-    for i in 0..n {
-        for j in 0..n {
-            out.third[(n + i) * d + n + j] = (0..k).map(|c| mj.jac(ent(i, j), c) * wa[c]).sum();
+    let wa: [f64; K] = std::array::from_fn(|c| wq[act[c]]);
+    for &e in live {
+        let (i, j) = ij(e);
+        // q̇q̇ block: Σ_c M_c w_c
+        let t: f64 = (0..K).map(|c| mj.jac(e, c) * wa[c]).sum();
+        out.third[(n + i) * d + n + j] = t;
+        out.third[(n + j) * d + n + i] = t;
+        let vv = if i == j { 0.5 } else { 1.0 } * v[i] * v[j];
+        let vw = if i == j {
+            v[i] * wv[i]
+        } else {
+            v[i] * wv[j] + v[j] * wv[i]
+        };
+        for (a, &ca) in act.iter().enumerate() {
+            // qq̇ block (row a): (Σ_c M_ac w_c) v + M_a w_q̇
+            let mac_w: f64 = (0..K).map(|c| mj.hess(e, a, c) * wa[c]).sum();
+            let ma = mj.jac(e, a);
+            out.third[ca * d + n + i] += mac_w * v[j] + ma * wv[j];
+            if i != j {
+                out.third[ca * d + n + j] += mac_w * v[i] + ma * wv[i];
+            }
+            // qq block: ½ vᵀ(Σ_c M_abc w_c)v + vᵀ M_ab w_q̇
+            for (b, &cb) in act.iter().enumerate() {
+                out.third[ca * d + cb] += vv * mj.third(e, a, b) + vw * mj.hess(e, a, b);
+            }
         }
     }
-    for (a, &ca) in act.iter().enumerate() {
-        // qq̇ block: (Σ_c M_ac w_c) v + M_a w_q̇
+    for &ca in act {
         for i in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                let e = ent(i, j);
-                let mac_w: f64 = (0..k).map(|c| mj.hess(e, a, c) * wa[c]).sum();
-                s += mac_w * v[j] + mj.jac(e, a) * wv[j];
-            }
-            out.third[ca * d + n + i] = s;
-            out.third[(n + i) * d + ca] = s;
-        }
-        // qq block: ½ vᵀ(Σ_c M_abc w_c)v + vᵀ M_ab w_q̇
-        for (b, &cb) in act.iter().enumerate() {
-            let mut s = 0.0;
-            for i in 0..n {
-                let mut row = 0.0;
-                for j in 0..n {
-                    let e = ent(i, j);
-                    row += 0.5 * mj.third(e, a, b) * v[j] + mj.hess(e, a, b) * wv[j];
-                }
-                s += v[i] * row;
-            }
-            out.third[ca * d + cb] = s;
+            out.third[(n + i) * d + ca] = out.third[ca * d + n + i];
         }
     }
     // − Σ_c V_abc w_c

@@ -619,6 +619,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
     } else if let Some(mm) = &file.mass_matrix {
         let uses_m = scan(&mm.body, &names, &[Root::Q], &why_for("mass_matrix"))?;
         let (km, mlist) = index_list(uses_m.q.iter().copied());
+        let nn = n * n;
         let mass_body = matrix_body(k, &mm.body, n, n, "mass matrix", mm.keyword.span())?;
         let (kv, vlist, pot_body, has_pot) = match &file.potential {
             Some(p) => {
@@ -666,10 +667,14 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                 impl #k::jet::VectorFn for __Mass<'_> {
                     fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
                         let q = #coords_ty::from_slice(x);
+                        // Only the upper triangle is read; ½ q̇ᵀ M q̇ sees the symmetric
+                        // part of `M` alone, so a non-symmetric body is symmetrized
+                        // (bit for bit a no-op on a symmetric one).
                         let mm = self.0.mass_matrix(&q);
                         for i in 0..#n {
-                            for j in 0..#n {
-                                out[i * #n + j] = mm[i][j];
+                            out[i * #n + i] = mm[i][i];
+                            for j in i + 1..#n {
+                                out[i * #n + j] = (mm[i][j] + mm[j][i]) * 0.5;
                             }
                         }
                     }
@@ -680,7 +685,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                         self.0.potential(&#coords_ty::from_slice(x))
                     }
                 }
-                #k::lagrangian::mass_matrix_jet::<#km, #kv, _, _>(&__Mass(self), &#mlist, #pot_arg, &#vlist, y, order, w, out)
+                #k::lagrangian::mass_matrix_jet::<#km, #kv, #nn, _, _>(&__Mass(self), &#mlist, #pot_arg, &#vlist, y, order, w, out)
             }
             fn lagrangian_jet_reference(&self, y: &[f64], order: #k::jet::Order, w: ::core::option::Option<&[f64]>, out: &mut #k::jet::ScalarJet) {
                 #k::lagrangian::general_jet::<#y_all_len, _>(&#lag_kernel(self), y, &#y_all_list, order, w, out)
@@ -729,6 +734,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         }
         let uses = scan(&b.body, &names, &[Root::Q], &why_for("input_matrix"))?;
         let (kb, blist) = index_list(uses.q.iter().copied());
+        let nm = n * m;
         let body = matrix_body(k, &b.body, n, m, "input matrix", b.keyword.span())?;
         (
             quote! {
@@ -761,7 +767,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                             }
                         }
                     }
-                    #k::forces::input_matrix_jet::<#kb, _>(&__B(self), &#blist, #n, x, order, out)
+                    #k::forces::input_matrix_jet::<#kb, #nm, _>(&__B(self), &#blist, #n, x, order, out)
                 }
                 #forces_reference
             },

@@ -69,6 +69,11 @@ pub struct StrikeArgs {
     /// Print the solver's iteration log.
     #[arg(long)]
     verbose: bool,
+    /// Solve this many times in this process and report the fastest (a
+    /// benchmark aid: warm caches, as a peer's in-process repeats; the
+    /// solves are deterministic, so every repeat gives the same result).
+    #[arg(long, default_value_t = 1)]
+    repeat: usize,
 }
 
 /// Arguments of `dmoc fish validate`.
@@ -163,11 +168,26 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
     if a.multistart == Some(0) {
         return Err(CliError("--multistart needs at least 1 start".into()));
     }
+    if a.repeat == 0 {
+        return Err(CliError("--repeat needs at least 1 solve".into()));
+    }
     let settings = Settings {
         verbose: a.verbose,
         ..Settings::default()
     };
-    let r = solve::solve(&inst, &starts, &settings)?;
+    let mut r = solve::solve(&inst, &starts, &settings)?;
+    for _ in 1..a.repeat {
+        let again = solve::solve(&inst, &starts, &settings)?;
+        if again.best.objective.to_bits() != r.best.objective.to_bits() {
+            return Err(CliError(format!(
+                "--repeat: a repeated solve reached objective {} instead of {} (nondeterminism)",
+                again.best.objective, r.best.objective
+            )));
+        }
+        if again.best.solve_seconds < r.best.solve_seconds {
+            r = again;
+        }
+    }
     summary(&inst, &r);
     if let Some(p) = &a.out {
         write_file(

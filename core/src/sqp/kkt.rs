@@ -56,68 +56,154 @@ pub struct KktPattern {
     jac_slot: Vec<usize>,
     /// The diagonal slot of every row of `K`.
     diag_slot: Vec<usize>,
-    /// Off-diagonal slots in row/column `i` of `K`, for pinning variables and dropping rows.
-    touching: Vec<Vec<usize>>,
+    /// Off-diagonal slots in row/column `i` of `K` (`touching[touch_ptr[i]..touch_ptr[i + 1]]`),
+    /// for pinning variables and dropping rows.
+    touching: Vec<usize>,
+    touch_ptr: Vec<usize>,
 }
 
 impl KktPattern {
     /// Builds the pattern of `K` for an NLP with `n` variables, `m` constraints and `structure`.
+    ///
+    /// Linear in the number of structure values: every Hessian (upper half)
+    /// and Jacobian value is a *request* for the slot of its `(row, col)`
+    /// entry; requests are bucketed by column, each column's rows are
+    /// deduplicated and sorted, and the slots are handed out column by column
+    /// through a row-position workspace.
     pub fn new(n: usize, m: usize, structure: &Structure) -> Self {
         let dim = n + m;
-        // Rows of the upper triangle, column by column (row ≤ col).
-        let mut columns: Vec<Vec<usize>> = (0..dim).map(|i| vec![i]).collect();
+        let (n_hess, n_jac) = (structure.hessian_len(), structure.jacobian_len());
+        // Requests 0..n_hess are Hessian values, n_hess.. Jacobian values,
+        // then one diagonal request per row of `K`.
+        let diag_request = n_hess + n_jac;
+        let mut count = vec![1usize; dim + 1];
         for block in &structure.hessian {
             for (a, &ga) in block.iter().enumerate() {
                 for &gb in &block[a..] {
-                    columns[ga.max(gb)].push(ga.min(gb));
+                    count[ga.max(gb)] += 1;
                 }
             }
         }
         for b in &structure.jacobian {
             for r in 0..b.rows {
-                for &c in &b.cols {
-                    columns[n + b.row0 + r].push(c);
-                }
+                count[n + b.row0 + r] += b.cols.len();
             }
         }
-        let mut col_ptr = Vec::with_capacity(dim + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for rows in &mut columns {
-            rows.sort_unstable();
-            rows.dedup();
-            row_idx.extend_from_slice(rows);
-            col_ptr.push(row_idx.len());
+        // Bucket start of every column (exclusive prefix sums), then the fill.
+        let mut bucket = Vec::with_capacity(dim + 1);
+        let mut total = 0;
+        for &k in &count[..dim] {
+            bucket.push(total);
+            total += k;
         }
-        let slot = |r: usize, c: usize| -> usize {
-            let (r, c) = (r.min(c), r.max(c));
-            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-            col_ptr[c] + rows.binary_search(&r).expect("entry in pattern")
+        bucket.push(total);
+        let mut fill = bucket.clone();
+        let mut entries = vec![(0usize, 0usize); total]; // (row, request)
+        let mut put = |col: usize, row: usize, request: usize| {
+            entries[fill[col]] = (row, request);
+            fill[col] += 1;
         };
-        let mut hess_slot = Vec::with_capacity(structure.hessian_len());
+        for c in 0..dim {
+            put(c, c, diag_request + c);
+        }
+        let mut request = 0;
         for block in &structure.hessian {
+            let k = block.len();
             for (a, &ga) in block.iter().enumerate() {
-                for (b, &gb) in block.iter().enumerate() {
-                    hess_slot.push(if b >= a { slot(ga, gb) } else { NONE });
+                for (b, &gb) in block.iter().enumerate().skip(a) {
+                    put(ga.max(gb), ga.min(gb), request + a * k + b);
                 }
             }
+            request += k * k;
         }
-        let mut jac_slot = Vec::with_capacity(structure.jacobian_len());
         for b in &structure.jacobian {
             for r in 0..b.rows {
                 for &c in &b.cols {
-                    jac_slot.push(slot(c, n + b.row0 + r));
+                    put(n + b.row0 + r, c, request);
+                    request += 1;
                 }
             }
         }
-        let diag_slot: Vec<usize> = (0..dim).map(|i| slot(i, i)).collect();
-        let mut touching = vec![Vec::new(); dim];
+        // Distinct rows of every column (unsorted), then sorted by two
+        // transpositions (counting sorts): columns → rows → columns.
+        let mut mark = vec![NONE; dim];
+        let mut un_ptr = Vec::with_capacity(dim + 1);
+        let mut un_idx = Vec::with_capacity(total);
+        let mut row_count = vec![0usize; dim + 1];
+        un_ptr.push(0);
+        for c in 0..dim {
+            for &(r, _) in &entries[bucket[c]..bucket[c + 1]] {
+                if mark[r] != c {
+                    mark[r] = c;
+                    un_idx.push(r);
+                    row_count[r + 1] += 1;
+                }
+            }
+            un_ptr.push(un_idx.len());
+        }
+        let nnz = un_idx.len();
+        for r in 0..dim {
+            row_count[r + 1] += row_count[r];
+        }
+        let mut cols_of_row = vec![0usize; nnz];
+        let mut next = row_count.clone();
+        for c in 0..dim {
+            for &r in &un_idx[un_ptr[c]..un_ptr[c + 1]] {
+                cols_of_row[next[r]] = c;
+                next[r] += 1;
+            }
+        }
+        let mut col_ptr = un_ptr;
+        let mut row_idx = un_idx;
+        let mut next = col_ptr.clone();
+        for r in 0..dim {
+            for &c in &cols_of_row[row_count[r]..row_count[r + 1]] {
+                row_idx[next[c]] = r;
+                next[c] += 1;
+            }
+        }
+        col_ptr.truncate(dim + 1);
+        let mut slot_of = vec![NONE; diag_request + dim];
+        let mut pos = vec![0usize; dim];
+        for c in 0..dim {
+            for (s, &r) in row_idx
+                .iter()
+                .enumerate()
+                .take(col_ptr[c + 1])
+                .skip(col_ptr[c])
+            {
+                pos[r] = s;
+            }
+            for &(r, req) in &entries[bucket[c]..bucket[c + 1]] {
+                slot_of[req] = pos[r];
+            }
+        }
+        let diag_slot = slot_of.split_off(diag_request);
+        let jac_slot = slot_of.split_off(n_hess);
+        let hess_slot = slot_of;
+        // Off-diagonal slots touching every row/column, as flat lists.
+        let mut touch_ptr = vec![0usize; dim + 1];
+        for c in 0..dim {
+            for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+                if r != c {
+                    touch_ptr[r + 1] += 1;
+                    touch_ptr[c + 1] += 1;
+                }
+            }
+        }
+        for i in 0..dim {
+            touch_ptr[i + 1] += touch_ptr[i];
+        }
+        let mut touching = vec![0usize; touch_ptr[dim]];
+        let mut next = touch_ptr.clone();
         for c in 0..dim {
             for s in col_ptr[c]..col_ptr[c + 1] {
                 let r = row_idx[s];
                 if r != c {
-                    touching[r].push(s);
-                    touching[c].push(s);
+                    touching[next[r]] = s;
+                    next[r] += 1;
+                    touching[next[c]] = s;
+                    next[c] += 1;
                 }
             }
         }
@@ -129,8 +215,14 @@ impl KktPattern {
             hess_slot,
             jac_slot,
             diag_slot,
+            touch_ptr,
             touching,
         }
+    }
+
+    /// The off-diagonal slots in row/column `i` of `K`.
+    fn touching(&self, i: usize) -> &[usize] {
+        &self.touching[self.touch_ptr[i]..self.touch_ptr[i + 1]]
     }
 
     /// Dimension `n + m` of `K`.
@@ -310,13 +402,27 @@ fn saddle_point_ordering(p: &KktPattern) -> Result<(Vec<usize>, Vec<usize>), Kkt
     let dense = ((10.0 * (dim as f64).sqrt()) as usize).max(16);
     // For every row, how many of its (non-dense) variables are still to come;
     // for every variable, the rows waiting on it.
+    // (`rows_of` flat: the rows of variable `r` are `rows_of[rows_ptr[r]..rows_ptr[r + 1]]`.)
     let mut waiting = vec![0usize; dim];
-    let mut rows_of = vec![Vec::new(); p.n];
+    let mut rows_ptr = vec![0usize; p.n + 1];
     for c in p.n..dim {
         for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
             if r < p.n && degree[r] <= dense {
                 waiting[c] += 1;
-                rows_of[r].push(c);
+                rows_ptr[r + 1] += 1;
+            }
+        }
+    }
+    for r in 0..p.n {
+        rows_ptr[r + 1] += rows_ptr[r];
+    }
+    let mut rows_of = vec![0usize; rows_ptr[p.n]];
+    let mut next = rows_ptr.clone();
+    for c in p.n..dim {
+        for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
+            if r < p.n && degree[r] <= dense {
+                rows_of[next[r]] = c;
+                next[r] += 1;
             }
         }
     }
@@ -332,7 +438,7 @@ fn saddle_point_ordering(p: &KktPattern) -> Result<(Vec<usize>, Vec<usize>), Kkt
         }
         fwd.push(node);
         placed[node] = true;
-        for &row in &rows_of[node] {
+        for &row in &rows_of[rows_ptr[node]..rows_ptr[node + 1]] {
             waiting[row] -= 1;
             if waiting[row] == 0 && !placed[row] && amd_inv[row] < amd_inv[node] {
                 placed[row] = true;
@@ -448,7 +554,7 @@ impl Kkt {
         }
         for (i, &role) in roles.iter().enumerate() {
             if role == RowRole::Pinned {
-                for &s in &p.touching[i] {
+                for &s in p.touching(i) {
                     self.base[s] = 0.0;
                 }
                 self.base[p.diag_slot[i]] = if i < p.n { 1.0 } else { -1.0 };

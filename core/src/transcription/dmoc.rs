@@ -17,8 +17,6 @@
 //! gives them. What does not live here: index bookkeeping (see
 //! [`super::layout`]) and initial guesses and results (see [`super::trajectory`]).
 
-use rayon::prelude::*;
-
 use crate::discrete_lagrangian::{MidpointMap, StageJet};
 use crate::jet::{Order, ScalarJet, VectorJet};
 use crate::lagrangian;
@@ -27,9 +25,6 @@ use crate::system::System;
 
 use super::layout::Layout;
 use super::spec::{Spec, TranscriptionError};
-
-/// From this many nodes on, jets are evaluated in parallel.
-const PARALLEL_NODES: usize = 128;
 
 /// Jets at one node.
 struct NodeWork {
@@ -275,23 +270,13 @@ impl<'a> Dmoc<'a> {
                 sys.node_constraints_jet(xk, node_order, &mut nw.constraints);
             }
         };
-        // Parallel evaluation pays for its synchronization only on long
-        // horizons; short ones (and parallel multistarts) run serially.
-        if l.nodes >= PARALLEL_NODES {
-            self.intervals
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(32)
-                .for_each(interval);
-            self.nodes
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(32)
-                .for_each(node);
-        } else {
-            self.intervals.iter_mut().enumerate().for_each(interval);
-            self.nodes.iter_mut().enumerate().for_each(node);
-        }
+        // Serial: measured on 2 cores, splitting one evaluation over rayon's
+        // threads lost at every horizon (fish strike, one solve: N = 160
+        // 37.8 ms parallel / 36.0 serial, N = 320 228 / 169, N = 640
+        // 606 / 539 ms); parallelism pays across solves instead (multistart,
+        // study trials).
+        self.intervals.iter_mut().enumerate().for_each(interval);
+        self.nodes.iter_mut().enumerate().for_each(node);
         if let Some(vf) = l.end_velocity() {
             let last = l.nodes - 1;
             let y: Vec<f64> = x[l.q(last)].iter().chain(&x[vf]).copied().collect();

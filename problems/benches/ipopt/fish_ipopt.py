@@ -445,44 +445,42 @@ DMOC_KEYS = ("solve_seconds", "iterations", "objective", "status")
 
 
 def run_dmoc(binary: Path, N: int, repeat: int) -> dict:
-    """Run ``dmoc fish strike`` ``repeat`` times; minimum time, last result.
+    """Run ``dmoc fish strike --repeat repeat``: the minimum time over
+    ``repeat`` solves in one process (warm, like IPOPT's in-process repeats
+    here), and its result.
 
     Returns ``{"error": message}`` instead of raising when the binary fails or
     its JSON lacks one of DMOC_KEYS.
     """
-    times, last = [], None
     with tempfile.TemporaryDirectory(prefix="dmoc-bench-") as tmp:
         out = Path(tmp) / "dmoc.json"
         cmd = [str(binary), "fish", "strike", "--nodes", str(N), "--multistart", "1"]
-        cmd += ["--guess", "linear", "--out", str(out)]
-        for _ in range(repeat):
-            out.unlink(missing_ok=True)
-            try:
-                proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
-            except OSError as e:
-                return {"error": f"cannot run {binary}: {e}"}
-            if proc.returncode != 0:
-                tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
-                return {"error": f"`{' '.join(cmd)}` exited {proc.returncode}: " + " | ".join(tail)}
-            try:
-                data = json.loads(out.read_text())
-            except (OSError, ValueError) as e:
-                return {"error": f"no readable JSON at {out}: {e}"}
-            missing = [k for k in DMOC_KEYS if k not in data]
-            if missing:
-                return {
-                    "error": f"dmoc JSON lacks key(s) {', '.join(missing)} (has: {', '.join(sorted(data))})"
-                }
-            try:
-                times.append(float(data["solve_seconds"]))
-                last = {
-                    "objective": float(data["objective"]),
-                    "iterations": int(data["iterations"]),
-                    "status": str(data["status"]),
-                }
-            except (TypeError, ValueError) as e:
-                return {"error": f"dmoc JSON has a value of the wrong type: {e}"}
-    return {**last, "solve_seconds": min(times), "all_solve_seconds": times}
+        cmd += ["--guess", "linear", "--out", str(out), "--repeat", str(repeat)]
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
+        except OSError as e:
+            return {"error": f"cannot run {binary}: {e}"}
+        if proc.returncode != 0:
+            tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
+            return {"error": f"`{' '.join(cmd)}` exited {proc.returncode}: " + " | ".join(tail)}
+        try:
+            data = json.loads(out.read_text())
+        except (OSError, ValueError) as e:
+            return {"error": f"no readable JSON at {out}: {e}"}
+    missing = [k for k in DMOC_KEYS if k not in data]
+    if missing:
+        return {
+            "error": f"dmoc JSON lacks key(s) {', '.join(missing)} (has: {', '.join(sorted(data))})"
+        }
+    try:
+        return {
+            "objective": float(data["objective"]),
+            "iterations": int(data["iterations"]),
+            "status": str(data["status"]),
+            "solve_seconds": float(data["solve_seconds"]),
+        }
+    except (TypeError, ValueError) as e:
+        return {"error": f"dmoc JSON has a value of the wrong type: {e}"}
 
 
 def default_dmoc_path() -> Path:

@@ -17,13 +17,17 @@ use super::body::Body;
 
 /// `diag(a, b)` for two 3 × 3 blocks, as the 6 × 6 mass matrix.
 pub fn block_diag<D: Dual>(a: &Matrix3<Real<D>>, b: &Matrix3<Real<D>>) -> [[Real<D>; 6]; 6] {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| match (i < 3, j < 3) {
-            (true, true) => a[(i, j)],
-            (false, false) => b[(i - 3, j - 3)],
-            _ => Real::constant(0.0),
-        })
-    })
+    // A literal (not `array::from_fn`): built in place, without moving
+    // 36 hyper-dual numbers through a temporary.
+    let z = Real::constant(0.0);
+    [
+        [a[(0, 0)], a[(0, 1)], a[(0, 2)], z, z, z],
+        [a[(1, 0)], a[(1, 1)], a[(1, 2)], z, z, z],
+        [a[(2, 0)], a[(2, 1)], a[(2, 2)], z, z, z],
+        [z, z, z, b[(0, 0)], b[(0, 1)], b[(0, 2)]],
+        [z, z, z, b[(1, 0)], b[(1, 1)], b[(1, 2)]],
+        [z, z, z, b[(2, 0)], b[(2, 1)], b[(2, 2)]],
+    ]
 }
 
 dmoc_core::problem! {

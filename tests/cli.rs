@@ -347,6 +347,11 @@ fn bad_command_lines_exit_2_with_a_message() {
 
     let r = dmoc(&["solve", "pendulum", "--duration", "-1"]);
     assert_ne!(r.code, 0, "{}", r.describe());
+
+    let r = dmoc(&["fish", "strike", "--repeat", "0"]);
+    println!("no repeat: {}", r.stderr.trim());
+    assert_eq!(r.code, 2, "{}", r.describe());
+    assert!(r.stderr.contains("--repeat"), "{}", r.describe());
 }
 
 #[test]
@@ -500,6 +505,8 @@ fn fish_strike_from_the_straight_line_guess_reaches_its_optimum() {
         "1",
         "--guess",
         "linear",
+        "--repeat",
+        "3",
         "--out",
         json.arg(),
         "--plot",

@@ -41,6 +41,14 @@ use crate::nlp::Structure;
 
 const NONE: usize = usize::MAX;
 
+/// A constraint row's pivot counts as zero below this fraction of its
+/// natural Schur-complement size (see [`Kkt::factor`]'s inertia count).
+const ROW_ZERO: f64 = 1e-12;
+
+/// The floor `τ = DIAGONAL_FLOOR · max|K|` of a diagonal entry in a row's
+/// natural Schur-complement size.
+const DIAGONAL_FLOOR: f64 = 1e-8;
+
 /// The fixed upper-triangular CSC pattern of `K` and the slot maps into it.
 #[derive(Debug)]
 pub struct KktPattern {
@@ -273,12 +281,14 @@ pub struct InertiaSettings {
     pub decrease: f64,
     /// `δ_c` used when the constraints look rank deficient. Default `1e-8`.
     pub delta_c: f64,
-    /// A pivot below `tiny_pivot · max|K|` counts as zero. Default `1e-16`,
-    /// round-off level: at `1e-14` the legitimately small Schur complements
-    /// of badly scaled DEL rows (the yaw rows of an `eua` strike) counted as
-    /// zero, `δ_c` went on, the working-set rows no longer held and the
-    /// solver crept on convexified QP steps (11 `eua` starts of one
-    /// instance: 5 optimal in 21 s before, 11 optimal in 1.3 s after).
+    /// A variable's pivot below `tiny_pivot · max|K|` counts as zero (a
+    /// constraint row's is measured against its own Schur-complement size
+    /// instead; see `ROW_ZERO`). Default `1e-16`, round-off level: at `1e-14`
+    /// the legitimately small Schur complements of badly scaled DEL rows (the
+    /// yaw rows of an `eua` strike) counted as zero, `δ_c` went on, the
+    /// working-set rows no longer held and the solver crept on convexified
+    /// QP steps (11 `eua` starts of one instance: 5 optimal in 21 s before,
+    /// 11 optimal in 1.3 s after).
     pub tiny_pivot: f64,
 }
 
@@ -342,6 +352,8 @@ pub struct Kkt {
     values: Vec<f64>,
     l_values: Vec<f64>,
     d_slots: Vec<usize>,
+    /// The elimination order: pivot `k` belongs to row `order[k]` of `K`.
+    order: Vec<usize>,
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
     roles: Vec<RowRole>,
@@ -512,6 +524,7 @@ impl Kkt {
             values: vec![0.0; nnz],
             l_values: vec![0.0; len_val],
             d_slots,
+            order: fwd.clone(),
             factor_mem,
             solve_mem,
             roles: vec![RowRole::Active; dim],
@@ -606,20 +619,43 @@ impl Kkt {
                 tiny: dim,
             };
         }
-        // With `δ_c` on, dependent constraint rows give pivots of about `−δ_c`:
-        // only pivots well below that count as singular.
-        let tiny = if delta_c > 0.0 {
-            (tiny_pivot * scale).min(1e-3 * delta_c)
+        // A variable's pivot is zero below `tiny_pivot · max|K|`. A constraint
+        // row's pivot is its Schur complement `−J (H + δ_w)⁻¹ Jᵀ`, whose
+        // natural size is the row's own `ρ = Σ_j J_j² / (|K_jj| + τ)` (τ a
+        // floor for variables without curvature of their own): it is
+        // zero below `ROW_ZERO · ρ`. (Against `max|K|`, the legitimately
+        // small complements of badly scaled DEL rows — 1e-8 in a K with
+        // entries up to 1e9 — counted as zero, δ_c went on and the
+        // working-set rows no longer held.) With `δ_c` on, dependent rows
+        // give pivots of about `−δ_c`: only pivots well below that count.
+        let zero = tiny_pivot * scale;
+        let floor = DIAGONAL_FLOOR * scale;
+        let cap = if delta_c > 0.0 {
+            1e-3 * delta_c
         } else {
-            tiny_pivot * scale
+            f64::INFINITY
         };
+        let (n, p) = (self.pattern.n, &self.pattern);
         let mut inertia = Inertia {
             positive: 0,
             negative: 0,
             tiny: 0,
         };
-        for &s in &self.d_slots {
+        for (k, &s) in self.d_slots.iter().enumerate() {
             let d = self.l_values[s];
+            let row = self.order[k];
+            let tiny = if row < n {
+                zero.min(cap)
+            } else {
+                let rho: f64 = (p.col_ptr[row]..p.col_ptr[row + 1])
+                    .filter(|&e| p.row_idx[e] < n)
+                    .map(|e| {
+                        let j = self.values[e];
+                        j * j / (self.values[p.diag_slot[p.row_idx[e]]].abs() + floor)
+                    })
+                    .sum();
+                (ROW_ZERO * rho).min(cap)
+            };
             if !d.is_finite() || d.abs() <= tiny {
                 inertia.tiny += 1;
             } else if d > 0.0 {
@@ -731,7 +767,11 @@ impl Kkt {
     /// (nearly) dependent constraints then stabilizes the factorization
     /// without biasing the step away from `J d = −c`, as long as the
     /// unregularized system is solvable; refinement stops when the residual
-    /// no longer decreases.
+    /// no longer decreases. With `δ_c` on it runs up to 10 steps: each gains
+    /// only about `δ_c / |Schur complement|` (≈ 1e-3 on fish strikes), and
+    /// with 3 the first step of a fish strike at N = 320 missed its
+    /// working-set rows and fell back to the QP (9 iterations in 196 ms
+    /// instead of 8 in 102 ms).
     pub fn solve(&mut self, b: &mut [f64], refine: usize) {
         debug_assert!(self.factored, "solve before a successful factorization");
         let rhs = b.to_vec();
@@ -740,7 +780,7 @@ impl Kkt {
         let mut r = vec![0.0; b.len()];
         let mut best = f64::INFINITY;
         let steps = if self.delta_c > 0.0 {
-            refine.max(3)
+            refine.max(10)
         } else {
             refine
         };
@@ -817,6 +857,42 @@ mod tests {
             .factor_with_inertia_control(&InertiaSettings::default())
             .unwrap();
         assert!(reg.delta_w > 1.0, "δ_w = {}", reg.delta_w);
+    }
+
+    #[test]
+    fn a_small_independent_row_is_not_taken_for_a_dependent_one() {
+        // Two variables, curvatures 1e9 and 1, and rows over x1 alone with
+        // coefficients 1e-5: each row's Schur complement is −1e-10, far below
+        // 1e-16 · max|K| = 1e-7 but a full-sized pivot for that row.
+        let structure = Structure {
+            jacobian: vec![JacobianBlock {
+                row0: 0,
+                rows: 2,
+                cols: vec![0, 1],
+            }],
+            hessian: vec![vec![0, 1]],
+        };
+        let mut kkt = Kkt::new(2, 2, &structure).unwrap();
+        let hess = [1e9, 0.0, 0.0, 1.0];
+        // Independent rows: [1e-5 (x0), 0] and [0, 1e-5 (x1)].
+        kkt.assemble(&hess, &[1e-5, 0.0, 0.0, 1e-5], &[RowRole::Active; 4]);
+        let reg = kkt
+            .factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        assert_eq!((reg.delta_w, reg.delta_c), (0.0, 0.0));
+        let mut b = vec![0.0, 0.0, 1e-5, -2e-5];
+        kkt.solve(&mut b, 1);
+        // J d = (1e-5, −2e-5) → d = (1, −2).
+        assert!(
+            (b[0] - 1.0).abs() < 1e-9 && (b[1] + 2.0).abs() < 1e-9,
+            "{b:?}"
+        );
+        // Dependent rows (the same row twice) are still found: δ_c goes on.
+        kkt.assemble(&hess, &[0.0, 1e-5, 0.0, 1e-5], &[RowRole::Active; 4]);
+        let reg = kkt
+            .factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        assert!(reg.delta_c > 0.0, "{reg:?}");
     }
 
     #[test]

@@ -505,3 +505,50 @@ fn every_default_start_of_an_eua_strike_converges() {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }
 }
+
+/// A random head-only instance (`robustness.py --seed 2 --count 1 --kinds
+/// nose`): the first six shaped starts miss its cheapest optimum (6270.08,
+/// reached from `pitch+`; they stop at 7241.15 and 7985.97), and the `yaw+`
+/// start took a Newton step that no step length could accept (the line
+/// search failed at iteration 19) until such iterations were retried with
+/// more regularization.
+const RUGGED_HEAD_ONLY: &str = r#"
+[body]
+semi_axes = [4.9340514078338735, 0.4895654974118699, 0.7169654103180426]
+[time]
+duration = 0.8974097814748714
+nodes = 40
+[start]
+q = [0, 0, 0, -0.16605120193643136, 0.20129932687766977, 0.0943879956274093]
+qdot = [10.018382408641326, -0.3837270848217116, -0.18216750296461282, 0, 0, 0]
+[end]
+nose = [4.574861809678901, 0.32481606844801236, -0.10404282436298606]
+[actuation]
+mode = "full"
+"#;
+
+#[test]
+fn every_default_start_of_a_rugged_head_only_strike_converges_and_the_best_is_found() {
+    let inst = instance::parse(RUGGED_HEAD_ONLY, "head-only").unwrap();
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    let stuck: Vec<String> = r
+        .starts
+        .iter()
+        .filter(|s| s.status != Status::Optimal)
+        .map(|s| format!("{} {} after {} iterations", s.name, s.status, s.iterations))
+        .collect();
+    eprintln!(
+        "head-only: cost {:.6}, reached by {} of {} starts in {:.2} s",
+        r.best.cost,
+        r.reached_best,
+        r.starts.len(),
+        r.total_seconds
+    );
+    assert!(stuck.is_empty(), "not optimal: {stuck:?}");
+    assert!(
+        (r.best.cost - 6270.083107).abs() < 1e-4,
+        "cost {}",
+        r.best.cost
+    );
+    assert_meets_spec(&inst, &r);
+}

@@ -54,7 +54,7 @@ pub struct StrikeArgs {
     /// Initial guess: `linear`, `quadratic`, or a result JSON file to start from (resampled to N).
     #[arg(long)]
     guess: Option<String>,
-    /// Number of starts of the multistart (default 6, 10 for an underactuated mode; 1 with --guess).
+    /// Number of shaped starts of the multistart (default 6; 10 for an underactuated mode or a head-only terminal; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
     /// Write the result as JSON.

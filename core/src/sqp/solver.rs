@@ -163,6 +163,7 @@ impl Solver {
         let mut iteration = 0usize;
         let mut step_seconds = 0.0;
         let mut floor = 0.0;
+        let mut retries = 0;
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -269,6 +270,18 @@ impl Solver {
             last.penalty = nu;
             last.step_kind = Some(step.kind);
             let Some((alpha, x_new, f_new, c_new, soc)) = outcome else {
+                // A Newton step so poor that no step length decreases the
+                // merit function: retry with more regularization, whose
+                // steps turn towards steepest descent on the constraints'
+                // null space, before giving up.
+                if retries < MAX_REGULARIZED_RETRIES && step.kind == StepKind::Kkt {
+                    retries += 1;
+                    log.pop();
+                    floor =
+                        (RETRY_GROWTH * floor).max(RETRY_FLOOR * settings.inertia.first_delta_w);
+                    kkt.set_delta_floor(floor);
+                    continue;
+                }
                 if stuck_infeasible(&model, &pt, current.theta, &settings) {
                     break (
                         Status::LocallyInfeasible,
@@ -293,6 +306,7 @@ impl Solver {
                     },
                 );
             };
+            retries = 0;
             last.step_length = alpha;
             last.second_order_correction = soc;
             floor = next_floor(floor, alpha, &settings);
@@ -450,6 +464,13 @@ fn line_search_step(
     }
     None
 }
+
+/// How often one iteration is retried with a raised `δ_w` floor after its
+/// line search failed, and how: the floor grows `RETRY_GROWTH`-fold, to at
+/// least `RETRY_FLOOR · first_delta_w`.
+const MAX_REGULARIZED_RETRIES: usize = 4;
+const RETRY_GROWTH: f64 = 100.0;
+const RETRY_FLOOR: f64 = 1e4;
 
 /// The next floor of `δ_w`: a Levenberg–Marquardt-like memory of cut steps.
 ///

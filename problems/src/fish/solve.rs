@@ -54,9 +54,12 @@ pub const DEFAULT_STARTS: usize = 6;
 /// start, which converges in 12–25 iterations.
 pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 
-/// The default number of shaped starts for the instance.
+/// The default number of shaped starts for the instance: every shaped start
+/// for an underactuated mode and for a head-only terminal (on a random
+/// head-only instance, `robustness.py --seed 2 --count 1 --kinds nose`, the
+/// first six missed an optimum 15 % cheaper that a yawing start reaches).
 pub fn default_starts(inst: &FishInstance) -> usize {
-    if inst.actuation.mask == Actuation::FULL.mask {
+    if inst.actuation.mask == Actuation::FULL.mask && inst.variant != Variant::HeadOnly {
         DEFAULT_STARTS
     } else {
         UNDERACTUATED_STARTS

@@ -904,62 +904,6 @@ fn the_verbose_log_prints() {
     solve(nlp.as_mut(), &Start::cold(case.x0.clone()), &settings).expect("solve");
 }
 
-/// Diagnostic aid: `HS=HS071 cargo test --release --test solver -- --ignored probe --nocapture`
-/// prints the verbose iteration log of one problem.
-#[test]
-#[ignore]
-fn probe() {
-    let name = std::env::var("HS").unwrap_or_else(|_| "HS071".into());
-    let settings = Settings {
-        verbose: true,
-        max_iterations: std::env::var("ITERS")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(40),
-        ..Settings::default()
-    };
-    let r = if let Some(case) = hs::infeasible().into_iter().find(|c| c.name == name) {
-        let mut nlp = (case.nlp)();
-        solve(nlp.as_mut(), &Start::cold(case.x0.clone()), &settings).expect("solve")
-    } else {
-        solve_case(&find(&name), &settings).expect("solve")
-    };
-    eprintln!("x = {:?}\nλ = {:?}\nz = {:?}", r.x, r.lambda, r.z);
-    if let Some(case) = hs::hock_schittkowski()
-        .into_iter()
-        .chain(hs::extra())
-        .find(|c| c.name == name)
-    {
-        let mut nlp = (case.nlp)();
-        let (_, c) = eval_fc(nlp.as_mut(), &r.x);
-        let b = nlp.bounds();
-        for (i, v) in c.iter().enumerate() {
-            eprintln!(
-                "c[{i}] = {v:+.6e} in [{}, {}], λ = {:+.6e}",
-                b.c_lo[i], b.c_hi[i], r.lambda[i]
-            );
-        }
-        for (j, v) in r.x.iter().enumerate() {
-            eprintln!(
-                "x[{j}] = {v:+.10e} in [{}, {}], z = {:+.6e}",
-                b.x_lo[j], b.x_hi[j], r.z[j]
-            );
-        }
-    }
-    for l in &r.log {
-        eprintln!(
-            "{:3} dual {:.3e} primal {:.3e} kkt {:.3e} pen {:.2e} alpha {:.2e} kind {:?}",
-            l.iteration,
-            l.dual_infeasibility,
-            l.primal_infeasibility,
-            l.kkt_error,
-            l.penalty,
-            l.step_length,
-            l.step_kind
-        );
-    }
-}
-
 /// The working-set KKT system of HS042 at its solution is nonsingular (J has
 /// full rank, H is positive definite): its solve must satisfy the linearized
 /// constraints exactly, with no regularization bias. A `δ_c` switched on by

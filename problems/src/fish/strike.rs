@@ -50,11 +50,13 @@ dmoc_core::problem! {
         }
         coords { x, y, z, phi, theta, psi }
         controls { F1, F2, F3, T1, T2, T3 }
+        // ANCHOR: mass_matrix
         mass_matrix {
             let r = euler_xyz(q.phi, q.theta, q.psi);
             let w = body_rate_map(q.theta, q.psi);
             block_diag(&congruence_diag(&r, [m1, m2, m3]), &congruence_diag(&w.transpose(), [j1, j2, j3]))
         }
+        // ANCHOR_END: mass_matrix
         input_matrix {
             let r = euler_xyz(q.phi, q.theta, q.psi);
             let w = body_rate_map(q.theta, q.psi);

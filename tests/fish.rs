@@ -21,6 +21,26 @@ fn solve_from(inst: &FishInstance, starts: Starts) -> StrikeResult {
     r
 }
 
+/// The default multistart of `inst`; asserts that every start ends optimal.
+fn solve_defaults_all_optimal(inst: &FishInstance, label: &str) -> StrikeResult {
+    let r = solve_from(inst, Starts::Multistart(solve::default_starts(inst)));
+    let stuck: Vec<String> = r
+        .starts
+        .iter()
+        .filter(|s| s.status != Status::Optimal)
+        .map(|s| format!("{} {} after {} iterations", s.name, s.status, s.iterations))
+        .collect();
+    eprintln!(
+        "{label}: cost {:.6}, reached by {} of {} starts in {:.2} s",
+        r.best.cost,
+        r.reached_best,
+        r.starts.len(),
+        r.total_seconds
+    );
+    assert!(stuck.is_empty(), "{label}: not optimal: {stuck:?}");
+    r
+}
+
 fn as_guess(r: &StrikeResult) -> TrajectoryGuess {
     TrajectoryGuess::of(&r.best)
 }
@@ -485,21 +505,7 @@ mode = "eua"
 #[test]
 fn every_default_start_of_an_eua_strike_converges() {
     let inst = instance::parse(CREEPING_EUA, "eua").unwrap();
-    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
-    let stuck: Vec<String> = r
-        .starts
-        .iter()
-        .filter(|s| s.status != Status::Optimal)
-        .map(|s| format!("{} {} after {} iterations", s.name, s.status, s.iterations))
-        .collect();
-    eprintln!(
-        "eua: cost {:.6}, reached by {} of {} starts in {:.2} s",
-        r.best.cost,
-        r.reached_best,
-        r.starts.len(),
-        r.total_seconds
-    );
-    assert!(stuck.is_empty(), "not optimal: {stuck:?}");
+    let r = solve_defaults_all_optimal(&inst, "eua");
     assert_meets_spec(&inst, &r);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
@@ -530,21 +536,7 @@ mode = "full"
 #[test]
 fn every_default_start_of_a_rugged_head_only_strike_converges_and_the_best_is_found() {
     let inst = instance::parse(RUGGED_HEAD_ONLY, "head-only").unwrap();
-    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
-    let stuck: Vec<String> = r
-        .starts
-        .iter()
-        .filter(|s| s.status != Status::Optimal)
-        .map(|s| format!("{} {} after {} iterations", s.name, s.status, s.iterations))
-        .collect();
-    eprintln!(
-        "head-only: cost {:.6}, reached by {} of {} starts in {:.2} s",
-        r.best.cost,
-        r.reached_best,
-        r.starts.len(),
-        r.total_seconds
-    );
-    assert!(stuck.is_empty(), "not optimal: {stuck:?}");
+    let r = solve_defaults_all_optimal(&inst, "head-only");
     assert!(
         (r.best.cost - 6270.083107).abs() < 1e-4,
         "cost {}",

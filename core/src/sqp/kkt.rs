@@ -827,17 +827,22 @@ mod tests {
     use super::*;
     use crate::nlp::JacobianBlock;
 
-    /// min ½(x0² − x1²) + … s.t. x0 + x1 = 1: H indefinite, reduced Hessian positive.
-    #[test]
-    fn inertia_control_accepts_an_indefinite_hessian_that_is_positive_on_the_null_space() {
-        let structure = Structure {
+    /// Two variables with one dense Hessian block and `rows` dense constraint rows.
+    fn two_variables(rows: usize) -> Structure {
+        Structure {
             jacobian: vec![JacobianBlock {
                 row0: 0,
-                rows: 1,
+                rows,
                 cols: vec![0, 1],
             }],
             hessian: vec![vec![0, 1]],
-        };
+        }
+    }
+
+    /// min ½(x0² − x1²) + … s.t. x0 + x1 = 1: H indefinite, reduced Hessian positive.
+    #[test]
+    fn inertia_control_accepts_an_indefinite_hessian_that_is_positive_on_the_null_space() {
+        let structure = two_variables(1);
         let mut kkt = Kkt::new(2, 1, &structure).unwrap();
         // H = [[2, 0], [0, -1]]: on the null space of [1, 1] (direction (1, -1)) curvature 1 > 0.
         kkt.assemble(&[2.0, 0.0, 0.0, -1.0], &[1.0, 1.0], &[RowRole::Active; 3]);
@@ -861,17 +866,10 @@ mod tests {
 
     #[test]
     fn a_small_independent_row_is_not_taken_for_a_dependent_one() {
-        // Two variables, curvatures 1e9 and 1, and rows over x1 alone with
-        // coefficients 1e-5: each row's Schur complement is −1e-10, far below
-        // 1e-16 · max|K| = 1e-7 but a full-sized pivot for that row.
-        let structure = Structure {
-            jacobian: vec![JacobianBlock {
-                row0: 0,
-                rows: 2,
-                cols: vec![0, 1],
-            }],
-            hessian: vec![vec![0, 1]],
-        };
+        // Two variables with curvatures 1e9 and 1, and one row on each with
+        // coefficient 1e-5: Schur complements −1e-19 and −1e-10, far below
+        // 1e-16 · max|K| = 1e-7 yet full-sized pivots for their rows.
+        let structure = two_variables(2);
         let mut kkt = Kkt::new(2, 2, &structure).unwrap();
         let hess = [1e9, 0.0, 0.0, 1.0];
         // Independent rows: [1e-5 (x0), 0] and [0, 1e-5 (x1)].
@@ -897,14 +895,7 @@ mod tests {
 
     #[test]
     fn pinned_rows_prescribe_the_step() {
-        let structure = Structure {
-            jacobian: vec![JacobianBlock {
-                row0: 0,
-                rows: 1,
-                cols: vec![0, 1],
-            }],
-            hessian: vec![vec![0, 1]],
-        };
+        let structure = two_variables(1);
         let mut kkt = Kkt::new(2, 1, &structure).unwrap();
         kkt.assemble(
             &[2.0, 1.0, 1.0, 2.0],

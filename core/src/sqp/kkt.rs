@@ -352,8 +352,6 @@ pub struct Kkt {
     values: Vec<f64>,
     l_values: Vec<f64>,
     d_slots: Vec<usize>,
-    /// The elimination order: pivot `k` belongs to row `order[k]` of `K`.
-    order: Vec<usize>,
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
     roles: Vec<RowRole>,
@@ -524,7 +522,6 @@ impl Kkt {
             values: vec![0.0; nnz],
             l_values: vec![0.0; len_val],
             d_slots,
-            order: fwd.clone(),
             factor_mem,
             solve_mem,
             roles: vec![RowRole::Active; dim],
@@ -641,9 +638,11 @@ impl Kkt {
             negative: 0,
             tiny: 0,
         };
+        // Pivot `k` belongs to row `fwd[k]` of `K` (the custom ordering is always set).
+        let fwd = self.symbolic.perm().map(|p| p.arrays().0);
         for (k, &s) in self.d_slots.iter().enumerate() {
             let d = self.l_values[s];
-            let row = self.order[k];
+            let row = fwd.map_or(k, |f| f[k]);
             let tiny = if row < n {
                 zero.min(cap)
             } else {

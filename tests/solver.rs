@@ -29,7 +29,7 @@ mod hs;
 
 use dmoc::nlp::dense::{DenseNlp, DenseProblem};
 use dmoc::nlp::{Bounds, EvalError, Nlp, Request};
-use dmoc::sqp::{Settings, SolveResult, Solver, SqpError, Start, Status, solve};
+use dmoc::sqp::{Settings, SolveResult, Solver, SqpError, Start, Status, StepKind, solve};
 use dmoc::{Dual, Real};
 
 use hs::Case;
@@ -950,4 +950,55 @@ fn a_nonsingular_kkt_system_is_solved_without_regularization_bias() {
         "λ₁ = {:e}, not 2e-3 ({reg:?})",
         b[4]
     );
+}
+
+/// `min Σ (x_i − t_i)²` with `t = (2, 2, 2, ½, ½, ½)`, `x ≤ 1` and
+/// `x₄ + x₅ = 1`: from `x = 0` three bounds become active at once.
+struct ThreeBoundsAtOnce;
+
+impl DenseProblem<6> for ThreeBoundsAtOnce {
+    fn num_constraints(&self) -> usize {
+        1
+    }
+    fn objective<D: Dual>(&self, x: &[Real<D>; 6]) -> Real<D> {
+        let t = [2.0, 2.0, 2.0, 0.5, 0.5, 0.5];
+        let mut f = (x[0] - t[0]) * (x[0] - t[0]);
+        for i in 1..6 {
+            f += (x[i] - t[i]) * (x[i] - t[i]);
+        }
+        f
+    }
+    fn constraints<D: Dual>(&self, x: &[Real<D>; 6], c: &mut [Real<D>]) {
+        c[0] = x[4] + x[5];
+    }
+    fn bounds(&self) -> Bounds {
+        Bounds {
+            x_lo: vec![f64::NEG_INFINITY; 6],
+            x_hi: vec![1.0; 6],
+            c_lo: vec![1.0],
+            c_hi: vec![1.0],
+        }
+    }
+}
+
+#[test]
+fn bounds_that_become_active_together_are_found_without_a_qp() {
+    let mut nlp = DenseNlp::<_, 6>(ThreeBoundsAtOnce);
+    let r = solve(&mut nlp, &Start::cold(vec![0.0; 6]), &Settings::default()).expect("solve");
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    let x_star = [1.0, 1.0, 1.0, 0.5, 0.5, 0.5];
+    for (j, (x, s)) in r.x.iter().zip(x_star).enumerate() {
+        assert!((x - s).abs() <= 1e-9, "x[{j}] = {x}");
+    }
+    // z = −∇f at the pinned bounds: 2 (t − x) = 2.
+    for j in 0..3 {
+        assert!((r.z[j] - 2.0).abs() <= 1e-8, "z[{j}] = {}", r.z[j]);
+    }
+    // The primal active-set solve pins all three bounds in the first step:
+    // a KKT step, no clarabel iteration, and the optimum after it.
+    let first = &r.log[0];
+    assert_eq!(first.step_kind, Some(StepKind::Kkt));
+    assert_eq!(first.qp_iterations, 0);
+    assert_eq!(first.step_length, 1.0);
+    assert_eq!(r.iterations, 1);
 }

@@ -480,20 +480,25 @@ const RETRY_FLOOR: f64 = 1e4;
 /// Newton step is far too long, the line search cuts it to a few percent,
 /// the next iteration needs regularization, the one after tries none again —
 /// a zig-zag that took hundreds of iterations. A step cut to `α ≤ 1/8`
-/// raises the floor below which `δ_w` is not tried (×4, at least
-/// `10 · first_delta_w`); a step accepted with `α ≥ 1/2` lowers it (÷4, to 0
-/// below `10 · first_delta_w`), so the final Newton steps are unregularized
-/// and convergence stays superlinear. Measured on six random head-only
-/// instances: 5 instead of 8 starts at the iteration limit, 30 % less time.
+/// raises the floor below which `δ_w` is not tried ×4, one cut to `α = 1/4`
+/// ×2 (both at least `10 · first_delta_w`); a step accepted with `α ≥ 1/2`
+/// lowers it ÷4 (to 0 below `10 · first_delta_w`), so the final Newton
+/// steps are unregularized and convergence stays superlinear. Without the ×2
+/// at `α = 1/4` a head-only start crept for hundreds of iterations with
+/// every step cut to a quarter and `δ_w` unchanged. Measured on eleven
+/// head-only instances (the rugged test instance, the reference body with a
+/// nose target, three random ones from each of `robustness.py`'s seeds 2, 5
+/// and 23): 17 % less time than leaving the floor alone at `α = 1/4`, the
+/// same optimum on eight and a cheaper one on three (by 1–15 %).
 fn next_floor(floor: f64, alpha: f64, settings: &Settings) -> f64 {
     let first = settings.inertia.first_delta_w;
     if alpha <= 0.125 {
         (4.0 * floor).max(10.0 * first)
-    } else if alpha >= 0.5 {
+    } else if alpha < 0.5 {
+        (2.0 * floor).max(10.0 * first)
+    } else {
         let f = 0.25 * floor;
         if f < 10.0 * first { 0.0 } else { f }
-    } else {
-        floor
     }
 }
 

@@ -580,3 +580,26 @@ fn fish_strike_rejects_a_body_with_a_negative_semi_axis() {
     ]);
     assert_eq!(r.code, 0, "{}", r.describe());
 }
+
+#[test]
+fn fish_strike_on_a_fine_grid_continues_from_the_coarse_multistart() {
+    let r = dmoc(&["fish", "strike", "--nodes", "80"]);
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    assert!(r.stdout.contains("N = 80"), "{}", r.describe());
+    assert!(r.stdout.contains("quadratic (N = 40)"), "{}", r.describe());
+    let plain = dmoc(&["fish", "strike", "--nodes", "80", "--no-continuation"]);
+    assert_eq!(plain.code, 0, "{}", plain.describe());
+    assert!(!plain.stdout.contains("(N = 40)"), "{}", plain.describe());
+    // Both reach the same optimum.
+    let cost = |s: &str| -> f64 {
+        let rest = s.split("C_d = ").nth(1).expect("a cost line");
+        rest.split_whitespace()
+            .next()
+            .expect("a cost")
+            .parse()
+            .expect("a number")
+    };
+    let (a, b) = (cost(&r.stdout), cost(&plain.stdout));
+    assert!(rel(a, b) < 1e-6, "continued {a}, plain {b}");
+}

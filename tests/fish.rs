@@ -554,3 +554,56 @@ fn no_default_start_of_a_rugged_head_only_strike_fails_and_the_best_is_found() {
     );
     assert_meets_spec(&inst, &r);
 }
+
+#[test]
+fn continuation_in_n_reaches_the_optimum_of_the_fine_multistart() {
+    let fine = reference().with_nodes(80);
+    let k = solve::default_starts(&fine);
+    let direct = solve_from(&fine, Starts::Multistart(k));
+    let continued = solve_from(&fine, Starts::Continuation(k));
+    eprintln!(
+        "N = 80: direct {:.6} ({}, {:.3} s), continued {:.6} ({}, {:.3} s)",
+        direct.best.cost,
+        direct.best_start,
+        direct.total_seconds,
+        continued.best.cost,
+        continued.best_start,
+        continued.total_seconds
+    );
+    assert_meets_spec(&fine, &continued);
+    assert_eq!(continued.best.q.len(), 80);
+    assert!(
+        (continued.best.objective - direct.best.objective).abs() <= 1e-6 * direct.best.objective,
+        "continued {} against direct {}",
+        continued.best.objective,
+        direct.best.objective
+    );
+    // Only refinements of coarse optima ran on the fine grid, distinct ones.
+    assert!(continued.starts.len() <= solve::REFINED_OPTIMA);
+    assert!(
+        continued
+            .starts
+            .iter()
+            .all(|s| s.name.ends_with(&format!("(N = {})", solve::COARSE_NODES))),
+        "{:?}",
+        continued.starts
+    );
+    // The refinement stays on its branch: a few iterations from the coarse optimum.
+    assert!(
+        continued.best.iterations <= 10,
+        "{}",
+        continued.best.iterations
+    );
+}
+
+#[test]
+fn continuation_on_a_coarse_instance_is_the_plain_multistart() {
+    let inst = reference();
+    let plain = solve_from(&inst, Starts::Multistart(6));
+    let continued = solve_from(&inst, Starts::Continuation(6));
+    assert_eq!(
+        plain.best.objective.to_bits(),
+        continued.best.objective.to_bits()
+    );
+    assert_eq!(plain.starts.len(), continued.starts.len());
+}

@@ -57,6 +57,11 @@ pub struct StrikeArgs {
     /// Number of shaped starts of the multistart (default 6; 10 for an underactuated mode or a head-only terminal; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
+    /// Run the multistart on the instance's own nodes even above 40 (by
+    /// default a finer instance is solved by continuation in N: the
+    /// multistart at 40 nodes, then its best three distinct optima refined).
+    #[arg(long)]
+    no_continuation: bool,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -151,7 +156,14 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
         });
     }
     let starts = match (a.guess.as_deref(), a.multistart) {
-        (None, k) => Starts::Multistart(k.unwrap_or_else(|| solve::default_starts(&inst))),
+        (None, k) => {
+            let k = k.unwrap_or_else(|| solve::default_starts(&inst));
+            if a.no_continuation {
+                Starts::Multistart(k)
+            } else {
+                Starts::Continuation(k)
+            }
+        }
         (Some(g), k) => {
             if k.is_some_and(|k| k != 1) {
                 return Err(CliError(

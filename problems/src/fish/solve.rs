@@ -10,6 +10,12 @@
 //! underactuated mode the fully actuated optimum, with the missing controls
 //! set to zero, is one more start (a warm start that often lands on the
 //! branch the fully actuated fish takes).
+//!
+//! On fine grids the multistart runs by continuation in `N`
+//! ([`Starts::Continuation`]): the starts are solved at [`COARSE_NODES`]
+//! nodes, where a solve is cheap, and only the best few distinct coarse
+//! optima are resampled to the instance's nodes and refined there, each
+//! staying on its branch.
 
 use std::f64::consts::PI;
 
@@ -66,11 +72,29 @@ pub fn default_starts(inst: &FishInstance) -> usize {
     }
 }
 
+/// The node count at which [`Starts::Continuation`] runs its multistart.
+pub const COARSE_NODES: usize = 40;
+
+/// How many distinct coarse optima [`Starts::Continuation`] refines.
+pub const REFINED_OPTIMA: usize = 3;
+
+/// Iteration limit of the refinements of [`Starts::Continuation`], which
+/// took 3–10 iterations on the fish instances measured. A head-only
+/// refinement that left its branch took 223 iterations of slow convexified
+/// QP steps (13.5 s at N = 80) to reach a costlier optimum than another
+/// refinement found in 10.
+const REFINE_ITERATIONS: usize = 30;
+
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Starts {
     /// The first `k` of [`STARTS`] (and, for an underactuated mode, the fully actuated optimum).
     Multistart(usize),
+    /// [`Starts::Multistart`]`(k)` at [`COARSE_NODES`] nodes, then its best
+    /// [`REFINED_OPTIMA`] distinct optima resampled to the instance's nodes
+    /// and solved there (continuation in `N`); the plain multistart for an
+    /// instance of at most [`COARSE_NODES`] nodes.
+    Continuation(usize),
     /// A single guess of the given shape.
     Single(Guess),
     /// A single start from a trajectory (resampled to the instance's nodes).
@@ -392,27 +416,42 @@ pub fn solve(
     settings: &Settings,
 ) -> Result<StrikeResult, FishError> {
     let t0 = std::time::Instant::now();
-    let sys = build_system(inst)?;
-    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
+    if let Starts::Continuation(k) = starts {
+        if inst.spec.nodes <= COARSE_NODES {
+            return solve(inst, &Starts::Multistart(*k), settings);
+        }
+        return continuation(inst, *k, settings);
+    }
+    let (named, ms) = solve_all(inst, starts, settings)?;
+    report(inst, &named, ms, t0)
+}
+
+/// The named starts of `starts` (not [`Starts::Continuation`]) on `inst`.
+fn named_starts(
+    inst: &FishInstance,
+    nlp: &Dmoc<'_>,
+    starts: &Starts,
+    settings: &Settings,
+) -> Result<Vec<NamedStart>, FishError> {
     let mut named: Vec<NamedStart> = match starts {
         Starts::Single(g) => {
             let k = STARTS
                 .iter()
                 .position(|s| s.1 == *g && s.2.is_none())
                 .expect("plain shapes are listed");
-            vec![shaped_start(inst, &nlp, k)]
+            vec![shaped_start(inst, nlp, k)]
         }
-        Starts::Multistart(k) => (0..(*k).clamp(1, STARTS.len()))
-            .map(|i| shaped_start(inst, &nlp, i))
+        Starts::Multistart(k) | Starts::Continuation(k) => (0..(*k).clamp(1, STARTS.len()))
+            .map(|i| shaped_start(inst, nlp, i))
             .collect(),
-        Starts::Trajectory(g) => vec![trajectory_start(inst, &nlp, "file", g, false)?],
+        Starts::Trajectory(g) => vec![trajectory_start(inst, nlp, "file", g, false)?],
     };
     if matches!(starts, Starts::Multistart(_)) && inst.actuation.mask != Actuation::FULL.mask {
         let full = inst.with_actuation(Actuation::FULL);
         if let Ok(r) = solve(&full, &Starts::Multistart(2), settings) {
             named.push(trajectory_start(
                 inst,
-                &nlp,
+                nlp,
                 "full-actuation optimum",
                 &TrajectoryGuess::of(&r.best),
                 false,
@@ -420,10 +459,108 @@ pub fn solve(
         }
     }
     if matches!(starts, Starts::Multistart(_)) && inst.variant == Variant::HeadOnly {
-        named.extend(terminal_orientation_starts(inst, &nlp, settings)?);
+        named.extend(terminal_orientation_starts(inst, nlp, settings)?);
     }
+    Ok(named)
+}
+
+/// [`Starts::Continuation`] on an instance of more than [`COARSE_NODES`] nodes.
+///
+/// Measured on the reference instance and random ones of every kind at
+/// N = 80 and 160: the same optimum as the multistart at the instance's own
+/// nodes, in a fraction of its time (BENCHMARKS.md, "Continuation in N").
+fn continuation(
+    inst: &FishInstance,
+    k: usize,
+    settings: &Settings,
+) -> Result<StrikeResult, FishError> {
+    let t0 = std::time::Instant::now();
+    // The instance's own transcription first, so that bad data is reported for it.
+    let sys = build_system(inst)?;
+    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
+    let (coarse_named, coarse_ms) = solve_all(
+        &inst.with_nodes(COARSE_NODES),
+        &Starts::Multistart(k),
+        settings,
+    )?;
+    // The best distinct coarse optima, cheapest first.
+    let mut optima: Vec<(usize, &OcpResult)> = coarse_ms
+        .results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.as_ref().map(|r| (i, r)))
+        .filter(|(_, r)| r.status == Status::Optimal)
+        .collect();
+    optima.sort_by(|a, b| a.1.objective.total_cmp(&b.1.objective));
+    let mut distinct: Vec<(usize, &OcpResult)> = Vec::new();
+    for (i, r) in optima {
+        let seen = distinct.iter().any(|(_, d)| {
+            (r.objective - d.objective).abs()
+                <= multistart::SAME_OPTIMUM * d.objective.abs().max(1.0)
+        });
+        if !seen && distinct.len() < REFINED_OPTIMA {
+            distinct.push((i, r));
+        }
+    }
+    if distinct.is_empty() {
+        // No coarse optimum to continue from: every start on the fine grid.
+        return fine_multistart(inst, k, settings, t0);
+    }
+    let named = distinct
+        .iter()
+        .map(|(i, r)| {
+            let name = format!("{} (N = {COARSE_NODES})", coarse_named[*i].name);
+            trajectory_start(inst, &nlp, &name, &TrajectoryGuess::of(r), false)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    drop(nlp);
+    // A refinement that stays on its branch converges in a few iterations;
+    // one that wanders off it is cut.
+    let refine = Settings {
+        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
+        ..settings.clone()
+    };
+    let ms = multistart::solve(sys.as_ref(), &inst.spec, &refine, &named)?;
+    if ms.best.is_none() {
+        // No refined optimum: every start on the fine grid.
+        return fine_multistart(inst, k, settings, t0);
+    }
+    report(inst, &named, ms, t0)
+}
+
+/// The plain multistart on the fine grid, timed from `t0` (the coarse attempt included).
+fn fine_multistart(
+    inst: &FishInstance,
+    k: usize,
+    settings: &Settings,
+    t0: std::time::Instant,
+) -> Result<StrikeResult, FishError> {
+    let mut r = solve(inst, &Starts::Multistart(k), settings)?;
+    r.total_seconds = t0.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+/// Every start of `starts` solved: the named starts and their outcomes.
+fn solve_all(
+    inst: &FishInstance,
+    starts: &Starts,
+    settings: &Settings,
+) -> Result<(Vec<NamedStart>, multistart::Multistart), FishError> {
+    let sys = build_system(inst)?;
+    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
+    let named = named_starts(inst, &nlp, starts, settings)?;
     drop(nlp);
     let ms = multistart::solve(sys.as_ref(), &inst.spec, settings, &named)?;
+    Ok((named, ms))
+}
+
+/// The best result of a multistart, as a [`StrikeResult`].
+fn report(
+    inst: &FishInstance,
+    named: &[NamedStart],
+    ms: multistart::Multistart,
+    t0: std::time::Instant,
+) -> Result<StrikeResult, FishError> {
     let reached_best = ms.reached_best();
     let Some(best_idx) = ms.best else {
         // No optimum: report the start with the smallest constraint violation.

@@ -537,6 +537,11 @@ impl Kkt {
         self.delta_floor = floor;
     }
 
+    /// The smallest `δ_w` the next factorizations try.
+    pub fn delta_floor(&self) -> f64 {
+        self.delta_floor
+    }
+
     /// Forgets the regularization of earlier factorizations.
     pub fn reset(&mut self) {
         self.delta_floor = 0.0;

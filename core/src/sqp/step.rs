@@ -489,35 +489,50 @@ fn active_set_step(
     qp_iterations: usize,
     mut first: Option<KktStep>,
 ) -> Option<Step> {
-    let mut trial = ws.clone();
-    let mut at = vec![0.0; model.n];
-    for _ in 0..MAX_CHANGES {
-        let (d, lambda, z, reg) = match first.take() {
-            Some(step) => step,
-            None => working_set_step(model, pt, &trial, kkt, settings).ok()?,
-        };
-        if !rows_hold(model, pt, &trial, &d) {
-            return None;
-        }
-        let dir: Vec<f64> = d.iter().zip(&at).map(|(a, b)| a - b).collect();
-        let (alpha, blocking) = ratio_test(model, pt, &trial, &at, &dir);
-        if alpha < 1.0 {
-            for (a, v) in at.iter_mut().zip(&dir) {
-                *a += alpha * v;
+    // One model for the whole solve: `δ_w` never decreases within it. A
+    // smaller set of active members may need more regularization than a
+    // larger one; with each set's own `δ_w` a member dropped under one model
+    // was crossed at once under the next and added back — a cycle (seen on a
+    // head-only strike at N = 80, two pitch bounds, δ_w 0 ↔ 1).
+    let floor = kkt.delta_floor();
+    let mut used = 0.0f64;
+    let step = (|| {
+        let mut trial = ws.clone();
+        let mut at = vec![0.0; model.n];
+        for _ in 0..MAX_CHANGES {
+            let (d, lambda, z, reg) = match first.take() {
+                Some(step) => step,
+                None => {
+                    kkt.set_delta_floor(floor.max(used));
+                    working_set_step(model, pt, &trial, kkt, settings).ok()?
+                }
+            };
+            used = used.max(reg.delta_w);
+            if !rows_hold(model, pt, &trial, &d) {
+                return None;
             }
-            for (m, side) in blocking {
-                set_activity(&mut trial, m, side);
+            let dir: Vec<f64> = d.iter().zip(&at).map(|(a, b)| a - b).collect();
+            let (alpha, blocking) = ratio_test(model, pt, &trial, &at, &dir);
+            if alpha < 1.0 {
+                for (a, v) in at.iter_mut().zip(&dir) {
+                    *a += alpha * v;
+                }
+                for (m, side) in blocking {
+                    set_activity(&mut trial, m, side);
+                }
+                continue;
             }
-            continue;
+            if let Some(m) = most_wrongly_signed(model, &trial, &lambda, &z) {
+                set_activity(&mut trial, m, Activity::Inactive);
+                at = d;
+                continue;
+            }
+            return Some(kkt_step(model, pt, d, lambda, z, reg, trial, qp_iterations));
         }
-        if let Some(m) = most_wrongly_signed(model, &trial, &lambda, &z) {
-            set_activity(&mut trial, m, Activity::Inactive);
-            at = d;
-            continue;
-        }
-        return Some(kkt_step(model, pt, d, lambda, z, reg, trial, qp_iterations));
-    }
-    None
+        None
+    })();
+    kkt.set_delta_floor(floor);
+    step
 }
 
 /// Whether `step` is a descent direction of the merit function with the penalty it would get.

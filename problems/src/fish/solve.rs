@@ -79,11 +79,11 @@ pub const COARSE_NODES: usize = 40;
 pub const REFINED_OPTIMA: usize = 3;
 
 /// Iteration limit of the refinements of [`Starts::Continuation`], which
-/// took 3–10 iterations on the fish instances measured. A head-only
+/// took 3–20 iterations on the fish instances measured. A head-only
 /// refinement that left its branch took 223 iterations of slow convexified
 /// QP steps (13.5 s at N = 80) to reach a costlier optimum than another
 /// refinement found in 10.
-const REFINE_ITERATIONS: usize = 30;
+const REFINE_ITERATIONS: usize = 50;
 
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]
@@ -466,9 +466,12 @@ fn named_starts(
 
 /// [`Starts::Continuation`] on an instance of more than [`COARSE_NODES`] nodes.
 ///
-/// Measured on the reference instance and random ones of every kind at
-/// N = 80 and 160: the same optimum as the multistart at the instance's own
-/// nodes, in a fraction of its time (BENCHMARKS.md, "Continuation in N").
+/// The multistart runs at [`COARSE_NODES`]; its best distinct optima are
+/// refined on grids of twice as many nodes at a time up to the instance's
+/// (40 → 80 → 160, ...), the best distinct optima of each grid carried to the
+/// next: a refinement from a grid half as fine starts close to its branch's
+/// optimum. Measured on the reference instance and random ones of every kind
+/// at N = 80 and 160 (BENCHMARKS.md, "Continuation in N").
 fn continuation(
     inst: &FishInstance,
     k: usize,
@@ -477,14 +480,48 @@ fn continuation(
     let t0 = std::time::Instant::now();
     // The instance's own transcription first, so that bad data is reported for it.
     let sys = build_system(inst)?;
-    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
-    let (coarse_named, coarse_ms) = solve_all(
+    drop(Dmoc::new(sys.as_ref(), inst.spec.clone())?);
+    let (named, ms) = solve_all(
         &inst.with_nodes(COARSE_NODES),
         &Starts::Multistart(k),
         settings,
     )?;
-    // The best distinct coarse optima, cheapest first.
-    let mut optima: Vec<(usize, &OcpResult)> = coarse_ms
+    let mut kept: Vec<(String, OcpResult)> = best_distinct(&named, &ms)
+        .into_iter()
+        .map(|(name, r)| (format!("{name} (N = {COARSE_NODES})"), r))
+        .collect();
+    // A refinement that stays on its branch converges in a few iterations;
+    // one that wanders off it is cut.
+    let refine = Settings {
+        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
+        ..settings.clone()
+    };
+    let mut nodes = COARSE_NODES;
+    loop {
+        if kept.is_empty() {
+            // Nothing to continue from: every start on the fine grid.
+            return fine_multistart(inst, k, settings, t0);
+        }
+        nodes = (2 * nodes).min(inst.spec.nodes);
+        let level = inst.with_nodes(nodes);
+        let nlp = Dmoc::new(sys.as_ref(), level.spec.clone())?;
+        let named = kept
+            .iter()
+            .map(|(name, r)| trajectory_start(&level, &nlp, name, &TrajectoryGuess::of(r), false))
+            .collect::<Result<Vec<_>, _>>()?;
+        drop(nlp);
+        let ms = multistart::solve(sys.as_ref(), &level.spec, &refine, &named)?;
+        if nodes == inst.spec.nodes && ms.best.is_some() {
+            return report(inst, &named, ms, t0);
+        }
+        kept = best_distinct(&named, &ms);
+    }
+}
+
+/// The best [`REFINED_OPTIMA`] distinct optima of a multistart, cheapest
+/// first, with the names of their starts.
+fn best_distinct(named: &[NamedStart], ms: &multistart::Multistart) -> Vec<(String, OcpResult)> {
+    let mut optima: Vec<(usize, &OcpResult)> = ms
         .results
         .iter()
         .enumerate()
@@ -502,30 +539,10 @@ fn continuation(
             distinct.push((i, r));
         }
     }
-    if distinct.is_empty() {
-        // No coarse optimum to continue from: every start on the fine grid.
-        return fine_multistart(inst, k, settings, t0);
-    }
-    let named = distinct
-        .iter()
-        .map(|(i, r)| {
-            let name = format!("{} (N = {COARSE_NODES})", coarse_named[*i].name);
-            trajectory_start(inst, &nlp, &name, &TrajectoryGuess::of(r), false)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    drop(nlp);
-    // A refinement that stays on its branch converges in a few iterations;
-    // one that wanders off it is cut.
-    let refine = Settings {
-        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
-        ..settings.clone()
-    };
-    let ms = multistart::solve(sys.as_ref(), &inst.spec, &refine, &named)?;
-    if ms.best.is_none() {
-        // No refined optimum: every start on the fine grid.
-        return fine_multistart(inst, k, settings, t0);
-    }
-    report(inst, &named, ms, t0)
+    distinct
+        .into_iter()
+        .map(|(i, r)| (named[i].name.clone(), r.clone()))
+        .collect()
 }
 
 /// The plain multistart on the fine grid, timed from `t0` (the coarse attempt included).

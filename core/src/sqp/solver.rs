@@ -485,11 +485,9 @@ const RETRY_FLOOR: f64 = 1e4;
 /// lowers it ÷4 (to 0 below `10 · first_delta_w`), so the final Newton
 /// steps are unregularized and convergence stays superlinear. Without the ×2
 /// at `α = 1/4` a head-only start crept for hundreds of iterations with
-/// every step cut to a quarter and `δ_w` unchanged. Measured on eleven
-/// head-only instances (the rugged test instance, the reference body with a
-/// nose target, three random ones from each of `robustness.py`'s seeds 2, 5
-/// and 23): 17 % less time than leaving the floor alone at `α = 1/4`, the
-/// same optimum on eight and a cheaper one on three (by 1–15 %).
+/// every step cut to a quarter and `δ_w` unchanged; on eleven head-only
+/// instances the ×2 saved 17 % of the time (BENCHMARKS.md, "Primal
+/// active-set steps before the QP").
 fn next_floor(floor: f64, alpha: f64, settings: &Settings) -> f64 {
     let first = settings.inertia.first_delta_w;
     if alpha <= 0.125 {

@@ -12,8 +12,8 @@
 //!    the working set; take its step if it descends the merit function. A
 //!    working set that changes by a few members (a pitch bound reached at
 //!    one more node) then costs a few factorizations, not a QP: the default
-//!    multistarts of eleven head-only instances took 14.4 s instead of
-//!    26.3 s, with the same optima.
+//!    multistarts of eleven head-only instances took 14 s instead of 26 s
+//!    (BENCHMARKS.md, "Primal active-set steps before the QP").
 //! 3. **Convex QP.** Otherwise solve the QP with clarabel and the
 //!    element-wise convexified Hessian ([`super::qp`]), read the new working
 //!    set off its solution, and try step 1 once more on that set (to keep

@@ -14,8 +14,8 @@
 //! On fine grids the multistart runs by continuation in `N`
 //! ([`Starts::Continuation`]): the starts are solved at [`COARSE_NODES`]
 //! nodes, where a solve is cheap, and only the best few distinct coarse
-//! optima are resampled to the instance's nodes and refined there, each
-//! staying on its branch.
+//! optima are resampled to finer grids, twice as fine at a time, and refined
+//! there up to the instance's nodes, each staying on its branch.
 
 use std::f64::consts::PI;
 
@@ -91,9 +91,9 @@ pub enum Starts {
     /// The first `k` of [`STARTS`] (and, for an underactuated mode, the fully actuated optimum).
     Multistart(usize),
     /// [`Starts::Multistart`]`(k)` at [`COARSE_NODES`] nodes, then its best
-    /// [`REFINED_OPTIMA`] distinct optima resampled to the instance's nodes
-    /// and solved there (continuation in `N`); the plain multistart for an
-    /// instance of at most [`COARSE_NODES`] nodes.
+    /// [`REFINED_OPTIMA`] distinct optima refined on grids twice as fine at a
+    /// time up to the instance's nodes (continuation in `N`); the plain
+    /// multistart for an instance of at most [`COARSE_NODES`] nodes.
     Continuation(usize),
     /// A single guess of the given shape.
     Single(Guess),
@@ -426,7 +426,8 @@ pub fn solve(
     report(inst, &named, ms, t0)
 }
 
-/// The named starts of `starts` (not [`Starts::Continuation`]) on `inst`.
+/// The named starts of `starts` on `inst` (those of the multistart for
+/// [`Starts::Continuation`], whose refinements [`continuation`] makes).
 fn named_starts(
     inst: &FishInstance,
     nlp: &Dmoc<'_>,
@@ -446,7 +447,8 @@ fn named_starts(
             .collect(),
         Starts::Trajectory(g) => vec![trajectory_start(inst, nlp, "file", g, false)?],
     };
-    if matches!(starts, Starts::Multistart(_)) && inst.actuation.mask != Actuation::FULL.mask {
+    let multistart = matches!(starts, Starts::Multistart(_) | Starts::Continuation(_));
+    if multistart && inst.actuation.mask != Actuation::FULL.mask {
         let full = inst.with_actuation(Actuation::FULL);
         if let Ok(r) = solve(&full, &Starts::Multistart(2), settings) {
             named.push(trajectory_start(
@@ -458,7 +460,7 @@ fn named_starts(
             )?);
         }
     }
-    if matches!(starts, Starts::Multistart(_)) && inst.variant == Variant::HeadOnly {
+    if multistart && inst.variant == Variant::HeadOnly {
         named.extend(terminal_orientation_starts(inst, nlp, settings)?);
     }
     Ok(named)

@@ -499,6 +499,7 @@ fn continuation(
         ..settings.clone()
     };
     let mut nodes = COARSE_NODES;
+    let mut lost = None;
     loop {
         if kept.is_empty() {
             // Nothing to continue from: every start on the fine grid.
@@ -513,8 +514,17 @@ fn continuation(
             .collect::<Result<Vec<_>, _>>()?;
         drop(nlp);
         let ms = multistart::solve(sys.as_ref(), &level.spec, &refine, &named)?;
+        // `named` is cheapest branch first: say so if that branch is lost.
+        if lost.is_none() && ms.runs[0].status != Status::Optimal {
+            lost = Some(format!(
+                "the refinement of the cheapest coarse branch ({}) ended {} at N = {nodes}; the optimum reported is a costlier branch's — --no-continuation solves every start at N = {}",
+                ms.runs[0].name, ms.runs[0].status, inst.spec.nodes
+            ));
+        }
         if nodes == inst.spec.nodes && ms.best.is_some() {
-            return report(inst, &named, ms, t0);
+            let mut r = report(inst, &named, ms, t0)?;
+            r.warnings.extend(lost);
+            return Ok(r);
         }
         kept = best_distinct(&named, &ms);
     }

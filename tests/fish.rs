@@ -518,12 +518,11 @@ fn every_default_start_of_an_eua_strike_converges() {
 }
 
 /// A random head-only instance (`robustness.py --seed 2 --count 1 --kinds
-/// nose`) with many optima: 5361.59 (reached from `linear`), 6270.08,
-/// 7241.15, 7985.97, ... The `yaw+` start once took a Newton step that no
-/// step length could accept (the line search failed at iteration 19) until
-/// such iterations were retried with more regularization; two starts
-/// (`heave-`, `surge`) still creep towards a costlier optimum until the
-/// iteration limit.
+/// nose`) with many optima: 5361.59, 6270.08, 7241.15, 7985.97, ... The
+/// `yaw+` start once took a Newton step that no step length could accept
+/// (the line search failed at iteration 19) until such iterations were
+/// retried with more regularization; a start may still creep towards a
+/// costlier optimum until the iteration limit (`surge` does).
 const RUGGED_HEAD_ONLY: &str = r#"
 [body]
 semi_axes = [4.9340514078338735, 0.4895654974118699, 0.7169654103180426]

@@ -10,7 +10,10 @@
 //! its position, so each iteration only refills values. The symbolic
 //! analysis (a saddle-point-safe AMD ordering, elimination tree) of faer's supernodal `LDLᵀ` is
 //! done once per pattern; each iteration does one numeric factorization per
-//! trial regularization.
+//! trial regularization. The matrix handed to faer is stored already
+//! permuted (lower triangle of `P K Pᵀ`, a slot map from `K`'s pattern), so
+//! no factorization permutes it again (faer's per-factorization permutation
+//! took about a fifth of each factorization of the fish strike's `K`).
 //!
 //! The working set enters through the values only, so the pattern never
 //! changes: a variable held at a bound (or fixed) gets an identity row and
@@ -27,7 +30,6 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
-use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
@@ -345,11 +347,22 @@ pub enum KktError {
 /// A KKT matrix with its values, its symbolic analysis and its last factorization.
 pub struct Kkt {
     pattern: KktPattern,
+    /// The elimination order: pivot `k` is row `fwd[k]` of `K`.
+    fwd: Vec<usize>,
+    /// `P K Pᵀ` (lower CSC): the matrix faer factors.
+    permuted: PermutedPattern,
     symbolic: SymbolicCholesky<usize>,
     /// Values of `K` without regularization (upper CSC).
     base: Vec<f64>,
+    /// `max(max|base|, 1)`, the scale of `K` without regularization.
+    scale: f64,
     /// Values of `K` as factored.
     values: Vec<f64>,
+    /// `values` scattered into `permuted`.
+    permuted_values: Vec<f64>,
+    /// Scratch: `1 / (|K_jj| + τ)` of every variable, and a permuted right-hand side.
+    inv_diag: Vec<f64>,
+    rhs: Vec<f64>,
     l_values: Vec<f64>,
     d_slots: Vec<usize>,
     factor_mem: MemBuffer,
@@ -464,28 +477,113 @@ fn saddle_point_ordering(p: &KktPattern) -> Result<(Vec<usize>, Vec<usize>), Kkt
     Ok((fwd, inv))
 }
 
+/// The lower triangle of `P K Pᵀ` in CSC form, with the slot of every entry of `K`'s pattern.
+struct PermutedPattern {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// `slot[s]`: where slot `s` of [`KktPattern`] goes.
+    slot: Vec<usize>,
+}
+
+impl PermutedPattern {
+    /// The lower triangle of `P K Pᵀ`, with `inv[i]` the new index of row `i`.
+    fn new(p: &KktPattern, inv: &[usize]) -> Self {
+        let dim = p.dim();
+        // Entries as (row, col) of the permuted lower triangle, by original slot.
+        let entry = |s: usize, c: usize| {
+            let (a, b) = (inv[p.row_idx[s]], inv[c]);
+            (a.max(b), a.min(b))
+        };
+        // Counting sort by row, then a stable counting sort by column:
+        // every column's rows come out sorted.
+        let mut by_row = vec![0usize; dim + 1];
+        let mut by_col = vec![0usize; dim + 1];
+        for c in 0..dim {
+            for s in p.col_ptr[c]..p.col_ptr[c + 1] {
+                let (r, pc) = entry(s, c);
+                by_row[r + 1] += 1;
+                by_col[pc + 1] += 1;
+            }
+        }
+        for i in 0..dim {
+            by_row[i + 1] += by_row[i];
+            by_col[i + 1] += by_col[i];
+        }
+        let nnz = p.nnz();
+        let mut row_sorted = vec![0usize; nnz];
+        let mut next = by_row.clone();
+        for c in 0..dim {
+            for s in p.col_ptr[c]..p.col_ptr[c + 1] {
+                let (r, _) = entry(s, c);
+                row_sorted[next[r]] = s;
+                next[r] += 1;
+            }
+        }
+        // Column of every original slot (the pattern stores columns by range).
+        let mut col_of = vec![0usize; nnz];
+        for c in 0..dim {
+            col_of[p.col_ptr[c]..p.col_ptr[c + 1]].fill(c);
+        }
+        let mut row_idx = vec![0usize; nnz];
+        let mut slot = vec![0usize; nnz];
+        let mut next = by_col.clone();
+        for &s in &row_sorted {
+            let (r, pc) = entry(s, col_of[s]);
+            row_idx[next[pc]] = r;
+            slot[s] = next[pc];
+            next[pc] += 1;
+        }
+        PermutedPattern {
+            col_ptr: by_col,
+            row_idx,
+            slot,
+        }
+    }
+
+    fn symbolic(&self, dim: usize) -> SymbolicSparseColMatRef<'_, usize> {
+        SymbolicSparseColMatRef::new_checked(dim, dim, &self.col_ptr, None, &self.row_idx)
+    }
+
+    /// The upper triangle (the transpose), as `(col_ptr, row_idx)`, rows sorted.
+    fn upper(&self) -> (Vec<usize>, Vec<usize>) {
+        let dim = self.col_ptr.len() - 1;
+        let mut col_ptr = vec![0usize; dim + 1];
+        for &r in &self.row_idx {
+            col_ptr[r + 1] += 1;
+        }
+        for i in 0..dim {
+            col_ptr[i + 1] += col_ptr[i];
+        }
+        let mut row_idx = vec![0usize; self.row_idx.len()];
+        let mut next = col_ptr.clone();
+        for c in 0..dim {
+            for &r in &self.row_idx[self.col_ptr[c]..self.col_ptr[c + 1]] {
+                row_idx[next[r]] = c;
+                next[r] += 1;
+            }
+        }
+        (col_ptr, row_idx)
+    }
+}
+
 impl Kkt {
     /// Builds the pattern and its symbolic analysis (done once per problem structure).
     pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Self, KktError> {
         let pattern = KktPattern::new(n, m, structure);
         let dim = pattern.dim();
-        let sym = SymbolicSparseColMatRef::new_checked(
-            dim,
-            dim,
-            &pattern.col_ptr,
-            None,
-            &pattern.row_idx,
-        );
         let (fwd, inv) = saddle_point_ordering(&pattern)?;
-        let perm = PermRef::new_checked(&fwd, &inv, dim);
+        // The symbolic analysis reads the upper triangle of `P K Pᵀ`; the
+        // supernodal numeric factorization the lower one, without copying it.
+        let permuted = PermutedPattern::new(&pattern, &inv);
+        let (upper_ptr, upper_idx) = permuted.upper();
         // Supernodal: on the fish strike's KKT matrix (dim 714 at N = 40) it
         // factors in ~15 % less time than the simplicial code faer's AUTO
         // picks (measured with the solver's step time at N = 40 and 160).
         let threshold = SupernodalThreshold::FORCE_SUPERNODAL;
         let symbolic = factorize_symbolic_cholesky(
-            sym,
+            SymbolicSparseColMatRef::new_checked(dim, dim, &upper_ptr, None, &upper_idx),
             Side::Upper,
-            SymmetricOrdering::Custom(perm),
+            SymmetricOrdering::Identity,
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: threshold,
                 ..Default::default()
@@ -516,10 +614,16 @@ impl Kkt {
         let nnz = pattern.nnz();
         let len_val = symbolic.len_val();
         Ok(Kkt {
+            inv_diag: vec![0.0; pattern.n],
+            rhs: vec![0.0; dim],
             pattern,
+            fwd,
+            permuted,
             symbolic,
             base: vec![0.0; nnz],
+            scale: 1.0,
             values: vec![0.0; nnz],
+            permuted_values: vec![0.0; nnz],
             l_values: vec![0.0; len_val],
             d_slots,
             factor_mem,
@@ -576,6 +680,7 @@ impl Kkt {
             }
         }
         self.roles.copy_from_slice(roles);
+        self.scale = self.base.iter().fold(1.0f64, |m, v| m.max(v.abs()));
         self.factored = false;
     }
 
@@ -594,21 +699,17 @@ impl Kkt {
             }
         }
         let dim = p.dim();
-        let a = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(dim, dim, &p.col_ptr, None, &p.row_idx),
-            &self.values,
-        );
+        for (v, &s) in self.values.iter().zip(&self.permuted.slot) {
+            self.permuted_values[s] = *v;
+        }
+        let a = SparseColMatRef::new(self.permuted.symbolic(dim), &self.permuted_values);
         // The scale of `K` without regularization: a large `δ_w` must not
         // make the (correctly signed, small) constraint pivots look singular.
-        let scale = self
-            .base
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-            .max(1.0);
+        let scale = self.scale;
         let result = self.symbolic.factorize_numeric_ldlt(
             &mut self.l_values,
             a,
-            Side::Upper,
+            Side::Lower,
             LdltRegularization::default(),
             Par::Seq,
             MemStack::new(&mut self.factor_mem),
@@ -643,11 +744,12 @@ impl Kkt {
             negative: 0,
             tiny: 0,
         };
-        // Pivot `k` belongs to row `fwd[k]` of `K` (the custom ordering is always set).
-        let fwd = self.symbolic.perm().map(|p| p.arrays().0);
-        for (k, &s) in self.d_slots.iter().enumerate() {
+        for (inv, &s) in self.inv_diag.iter_mut().zip(&p.diag_slot) {
+            *inv = 1.0 / (self.values[s].abs() + floor);
+        }
+        // Pivot `k` belongs to row `fwd[k]` of `K`.
+        for (&s, &row) in self.d_slots.iter().zip(&self.fwd) {
             let d = self.l_values[s];
-            let row = fwd.map_or(k, |f| f[k]);
             let tiny = if row < n {
                 zero.min(cap)
             } else {
@@ -655,7 +757,7 @@ impl Kkt {
                     .filter(|&e| p.row_idx[e] < n)
                     .map(|e| {
                         let j = self.values[e];
-                        j * j / (self.values[p.diag_slot[p.row_idx[e]]].abs() + floor)
+                        j * j * self.inv_diag[p.row_idx[e]]
                     })
                     .sum();
                 (ROW_ZERO * rho).min(cap)
@@ -820,9 +922,15 @@ impl Kkt {
 
     fn solve_raw(&mut self, b: &mut [f64]) {
         let dim = b.len();
+        for (r, &i) in self.rhs.iter_mut().zip(&self.fwd) {
+            *r = b[i];
+        }
         let ldlt = LdltRef::<usize, f64>::new(&self.symbolic, &self.l_values);
-        let rhs = MatMut::from_column_major_slice_mut(b, dim, 1);
+        let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, dim, 1);
         ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_mem));
+        for (r, &i) in self.rhs.iter().zip(&self.fwd) {
+            b[i] = *r;
+        }
     }
 }
 

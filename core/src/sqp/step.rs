@@ -193,8 +193,11 @@ pub fn working_set_step(
     }
     let mut ht = vec![0.0; n];
     let mut jt = vec![0.0; m];
-    model.hess_mul(&pt.hess, &t, &mut ht);
-    model.jac_mul(&pt.jac, &t, &mut jt);
+    // Fixed variables sit at their values: usually nothing is prescribed.
+    if t.iter().any(|&v| v != 0.0) {
+        model.hess_mul(&pt.hess, &t, &mut ht);
+        model.jac_mul(&pt.jac, &t, &mut jt);
+    }
     let mut rhs = vec![0.0; n + m];
     for j in 0..n {
         rhs[j] = if ws.vars[j] == Activity::Inactive {

@@ -1063,6 +1063,49 @@ mod tests {
     }
 
     #[test]
+    fn the_permuted_pattern_is_the_lower_triangle_of_p_k_pt() {
+        let (n, m) = (60, 58);
+        let pattern = KktPattern::new(n, m, &chain(n));
+        let (fwd, inv) = saddle_point_ordering(&pattern).unwrap();
+        let lower = PermutedPattern::new(&pattern, &inv);
+        let dim = n + m;
+        // Every slot of K lands on its permuted (row ≥ col) position, once.
+        let mut hit = vec![false; pattern.nnz()];
+        for c in 0..dim {
+            for s in pattern.col_ptr[c]..pattern.col_ptr[c + 1] {
+                let (a, b) = (inv[pattern.row_idx[s]], inv[c]);
+                let (r, pc) = (a.max(b), a.min(b));
+                let t = lower.slot[s];
+                assert!(
+                    lower.col_ptr[pc] <= t && t < lower.col_ptr[pc + 1],
+                    "slot {s}"
+                );
+                assert_eq!(lower.row_idx[t], r);
+                assert!(!hit[t]);
+                hit[t] = true;
+            }
+        }
+        assert!(hit.iter().all(|&h| h));
+        // Rows sorted within columns, and the transpose is its upper triangle.
+        for c in 0..dim {
+            let rows = &lower.row_idx[lower.col_ptr[c]..lower.col_ptr[c + 1]];
+            assert!(rows.windows(2).all(|w| w[0] < w[1]) && rows.iter().all(|&r| r >= c));
+        }
+        let (up_ptr, up_idx) = lower.upper();
+        let mut count = 0;
+        for c in 0..dim {
+            for &r in &up_idx[up_ptr[c]..up_ptr[c + 1]] {
+                assert!(r <= c);
+                let col = &lower.row_idx[lower.col_ptr[r]..lower.col_ptr[r + 1]];
+                assert!(col.binary_search(&c).is_ok());
+                count += 1;
+            }
+        }
+        assert_eq!(count, pattern.nnz());
+        assert_eq!(fwd.len(), dim);
+    }
+
+    #[test]
     fn a_terminal_row_on_one_variable_factors_without_a_zero_pivot() {
         // Plain AMD eliminates the terminal row (degree 1) first: a zero
         // pivot, `δ_c` switched on, and the multipliers spoiled.

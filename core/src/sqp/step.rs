@@ -169,8 +169,22 @@ fn con_target(model: &Model, i: usize, a: Activity) -> f64 {
     }
 }
 
-/// A working-set step: `(d, λ, z, regularization)`.
-pub type KktStep = (Vec<f64>, Vec<f64>, Vec<f64>, Regularization);
+/// A working-set step with the products the checks of it need.
+#[derive(Clone, Debug)]
+pub struct KktStep {
+    /// The primal step `d`.
+    pub d: Vec<f64>,
+    /// Constraint multipliers `λ`.
+    pub lambda: Vec<f64>,
+    /// Bound multipliers `z` of the pinned variables.
+    pub z: Vec<f64>,
+    /// The regularization of the factorization.
+    pub reg: Regularization,
+    /// `H d` (without `δ_w`).
+    pub hd: Vec<f64>,
+    /// `J d`.
+    pub jd: Vec<f64>,
+}
 
 /// Solves the equality-constrained QP on `ws` by the KKT system. Returns the
 /// step, multipliers and regularization.
@@ -217,8 +231,10 @@ pub fn working_set_step(
     // Bound multipliers of pinned variables from stationarity: z = −(g + H d + Jᵀλ).
     let mut hd = vec![0.0; n];
     let mut jl = vec![0.0; n];
+    let mut jd = vec![0.0; m];
     model.hess_mul(&pt.hess, &d, &mut hd);
     model.jac_t_mul(&pt.jac, &lambda, &mut jl);
+    model.jac_mul(&pt.jac, &d, &mut jd);
     let z: Vec<f64> = (0..n)
         .map(|j| {
             if ws.vars[j] == Activity::Inactive {
@@ -228,7 +244,14 @@ pub fn working_set_step(
             }
         })
         .collect();
-    Ok((d, lambda, z, reg))
+    Ok(KktStep {
+        d,
+        lambda,
+        z,
+        reg,
+        hd,
+        jd,
+    })
 }
 
 /// How far a working-set row may miss its linearization `c + J d = target`:
@@ -242,21 +265,15 @@ fn row_tolerance(c: f64, target: f64) -> f64 {
 /// Whether a working-set step solves the full QP: the rows of the working
 /// set hold, its multipliers have the right signs, and every bound and
 /// inequality outside it is kept by the linearization.
-fn consistent(
-    model: &Model,
-    pt: &Point,
-    ws: &WorkingSet,
-    d: &[f64],
-    lambda: &[f64],
-    z: &[f64],
-) -> bool {
-    rows_hold(model, pt, ws, d)
-        && most_wrongly_signed(model, ws, lambda, z).is_none()
-        && outside_kept(model, pt, ws, d)
+fn consistent(model: &Model, pt: &Point, ws: &WorkingSet, step: &KktStep) -> bool {
+    rows_hold(model, pt, ws, &step.jd)
+        && most_wrongly_signed(model, ws, &step.lambda, &step.z).is_none()
+        && outside_kept(model, pt, ws, &step.d, &step.jd)
 }
 
-/// Whether `x + d` keeps every bound and linearized inequality outside the working set.
-fn outside_kept(model: &Model, pt: &Point, ws: &WorkingSet, d: &[f64]) -> bool {
+/// Whether `x + d` keeps every bound and linearized inequality outside the
+/// working set (`jd = J d`).
+fn outside_kept(model: &Model, pt: &Point, ws: &WorkingSet, d: &[f64], jd: &[f64]) -> bool {
     let bounds_kept = (0..model.n).all(|j| {
         let (lo, hi) = (model.x_lo[j], model.x_hi[j]);
         if lo == hi || ws.vars[j] != Activity::Inactive {
@@ -266,8 +283,6 @@ fn outside_kept(model: &Model, pt: &Point, ws: &WorkingSet, d: &[f64]) -> bool {
         let tol = 1e-12 * (1.0 + x.abs());
         x >= lo - tol && x <= hi + tol
     });
-    let mut jd = vec![0.0; model.m];
-    model.jac_mul(&pt.jac, d, &mut jd);
     bounds_kept
         && (0..model.m).all(|i| {
             if model.kind[i] != RowKind::Inequality || ws.cons[i] != Activity::Inactive {
@@ -344,11 +359,10 @@ fn curvature(model: &Model, hess: &[f64], d: &[f64], delta_w: f64) -> f64 {
 /// How many changes of the working set one active-set solve may make.
 const MAX_CHANGES: usize = 24;
 
-/// Whether the rows in the working set hold at `x + d` (a regularized solve
-/// of an inconsistent working set satisfies them only in a least-squares sense).
-fn rows_hold(model: &Model, pt: &Point, ws: &WorkingSet, d: &[f64]) -> bool {
-    let mut jd = vec![0.0; model.m];
-    model.jac_mul(&pt.jac, d, &mut jd);
+/// Whether the rows in the working set hold at `x + d`, given `jd = J d` (a
+/// regularized solve of an inconsistent working set satisfies them only in
+/// a least-squares sense).
+fn rows_hold(model: &Model, pt: &Point, ws: &WorkingSet, jd: &[f64]) -> bool {
     (0..model.m).all(|i| {
         ws.cons[i] == Activity::Inactive || {
             let target = con_target(model, i, ws.cons[i]);
@@ -503,18 +517,18 @@ fn active_set_step(
         let mut trial = ws.clone();
         let mut at = vec![0.0; model.n];
         for _ in 0..MAX_CHANGES {
-            let (d, lambda, z, reg) = match first.take() {
+            let step = match first.take() {
                 Some(step) => step,
                 None => {
                     kkt.set_delta_floor(floor.max(used));
                     working_set_step(model, pt, &trial, kkt, settings).ok()?
                 }
             };
-            used = used.max(reg.delta_w);
-            if !rows_hold(model, pt, &trial, &d) {
+            used = used.max(step.reg.delta_w);
+            if !rows_hold(model, pt, &trial, &step.jd) {
                 return None;
             }
-            let dir: Vec<f64> = d.iter().zip(&at).map(|(a, b)| a - b).collect();
+            let dir: Vec<f64> = step.d.iter().zip(&at).map(|(a, b)| a - b).collect();
             let (alpha, blocking) = ratio_test(model, pt, &trial, &at, &dir);
             if alpha < 1.0 {
                 for (a, v) in at.iter_mut().zip(&dir) {
@@ -525,12 +539,12 @@ fn active_set_step(
                 }
                 continue;
             }
-            if let Some(m) = most_wrongly_signed(model, &trial, &lambda, &z) {
+            if let Some(m) = most_wrongly_signed(model, &trial, &step.lambda, &step.z) {
                 set_activity(&mut trial, m, Activity::Inactive);
-                at = d;
+                at = step.d;
                 continue;
             }
-            return Some(kkt_step(model, pt, d, lambda, z, reg, trial, qp_iterations));
+            return Some(kkt_step(model, pt, step, trial, qp_iterations));
         }
         None
     })();
@@ -556,19 +570,27 @@ fn descends(model: &Model, pt: &Point, step: &Step, nu: f64) -> bool {
 }
 
 /// A KKT step record.
-#[allow(clippy::too_many_arguments)]
 fn kkt_step(
     model: &Model,
     pt: &Point,
-    d: Vec<f64>,
-    lambda: Vec<f64>,
-    z: Vec<f64>,
-    reg: Regularization,
+    step: KktStep,
     working_set: WorkingSet,
     qp_iterations: usize,
 ) -> Step {
-    let curvature = curvature(model, &pt.hess, &d, reg.delta_w);
-    let linearized_violation = linearized_violation(model, pt, &d);
+    let KktStep {
+        d,
+        lambda,
+        z,
+        reg,
+        hd,
+        jd,
+    } = step;
+    // dᵀ(H + δ_w I)d, and the ℓ1 violation of c + J d.
+    let curvature = hd.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>()
+        + reg.delta_w * d.iter().map(|x| x * x).sum::<f64>();
+    let linearized_violation = (0..model.m)
+        .map(|i| model.row_violation(i, pt.c[i] + jd[i]))
+        .sum();
     Step {
         d,
         lambda,
@@ -596,12 +618,10 @@ pub fn compute(
     // bounds or inequalities outside the set, or the signs of its
     // multipliers, are wrong, the active-set solve from it (step 2).
     if let Ok(first) = working_set_step(model, pt, ws, kkt, settings) {
-        let (d, lambda, z, _) = &first;
-        if consistent(model, pt, ws, d, lambda, z) {
-            let (d, lambda, z, reg) = first;
-            return Ok(kkt_step(model, pt, d, lambda, z, reg, ws.clone(), 0));
+        if consistent(model, pt, ws, &first) {
+            return Ok(kkt_step(model, pt, first, ws.clone(), 0));
         }
-        if rows_hold(model, pt, ws, d)
+        if rows_hold(model, pt, ws, &first.jd)
             && let Some(step) = active_set_step(model, pt, ws, kkt, settings, 0, Some(first))
             && descends(model, pt, &step, penalty)
         {
@@ -631,19 +651,10 @@ pub fn compute(
             let new_ws = working_set_of(model, pt, &sol);
             // The Newton step on the working set the QP revealed keeps the
             // exact curvature the convexified QP lost, when it solves the QP.
-            if let Ok((d, lambda, z, reg)) = working_set_step(model, pt, &new_ws, kkt, settings)
-                && consistent(model, pt, &new_ws, &d, &lambda, &z)
+            if let Ok(step) = working_set_step(model, pt, &new_ws, kkt, settings)
+                && consistent(model, pt, &new_ws, &step)
             {
-                return Ok(kkt_step(
-                    model,
-                    pt,
-                    d,
-                    lambda,
-                    z,
-                    reg,
-                    new_ws,
-                    sol.iterations,
-                ));
+                return Ok(kkt_step(model, pt, step, new_ws, sol.iterations));
             }
             // Otherwise a primal active-set Newton step from that working set,
             // if it descends; the convexified QP's own step only as the last resort.

@@ -853,12 +853,14 @@ impl Kkt {
     /// `y = K x` with the values as factored (regularization included).
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
         let p = &self.pattern;
+        let dim = p.dim();
+        let (x, y) = (&x[..dim], &mut y[..dim]);
         y.fill(0.0);
-        for c in 0..p.dim() {
-            for s in p.col_ptr[c]..p.col_ptr[c + 1] {
-                let r = p.row_idx[s];
-                let v = self.values[s];
-                y[r] += v * x[c];
+        for c in 0..dim {
+            let range = p.col_ptr[c]..p.col_ptr[c + 1];
+            let xc = x[c];
+            for (&r, &v) in p.row_idx[range.clone()].iter().zip(&self.values[range]) {
+                y[r] += v * xc;
                 if r != c {
                     y[c] += v * x[r];
                 }

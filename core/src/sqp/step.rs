@@ -344,6 +344,11 @@ fn working_set_of(model: &Model, pt: &Point, sol: &qp::QpSolution) -> WorkingSet
 fn linearized_violation(model: &Model, pt: &Point, d: &[f64]) -> f64 {
     let mut jd = vec![0.0; model.m];
     model.jac_mul(&pt.jac, d, &mut jd);
+    violation_along(model, pt, &jd)
+}
+
+/// The ℓ1 violation of `c + J d`, given `jd = J d`.
+fn violation_along(model: &Model, pt: &Point, jd: &[f64]) -> f64 {
     (0..model.m)
         .map(|i| model.row_violation(i, pt.c[i] + jd[i]))
         .sum()
@@ -352,6 +357,11 @@ fn linearized_violation(model: &Model, pt: &Point, d: &[f64]) -> f64 {
 fn curvature(model: &Model, hess: &[f64], d: &[f64], delta_w: f64) -> f64 {
     let mut hd = vec![0.0; model.n];
     model.hess_mul(hess, d, &mut hd);
+    curvature_along(&hd, d, delta_w)
+}
+
+/// `dᵀ(H + δ_w I)d`, given `hd = H d`.
+fn curvature_along(hd: &[f64], d: &[f64], delta_w: f64) -> f64 {
     hd.iter().zip(d).map(|(a, b)| a * b).sum::<f64>()
         + delta_w * d.iter().map(|x| x * x).sum::<f64>()
 }
@@ -585,12 +595,8 @@ fn kkt_step(
         hd,
         jd,
     } = step;
-    // dᵀ(H + δ_w I)d, and the ℓ1 violation of c + J d.
-    let curvature = hd.iter().zip(&d).map(|(a, b)| a * b).sum::<f64>()
-        + reg.delta_w * d.iter().map(|x| x * x).sum::<f64>();
-    let linearized_violation = (0..model.m)
-        .map(|i| model.row_violation(i, pt.c[i] + jd[i]))
-        .sum();
+    let curvature = curvature_along(&hd, &d, reg.delta_w);
+    let linearized_violation = violation_along(model, pt, &jd);
     Step {
         d,
         lambda,

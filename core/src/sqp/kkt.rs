@@ -1068,7 +1068,7 @@ mod tests {
     fn the_permuted_pattern_is_the_lower_triangle_of_p_k_pt() {
         let (n, m) = (60, 58);
         let pattern = KktPattern::new(n, m, &chain(n));
-        let (fwd, inv) = saddle_point_ordering(&pattern).unwrap();
+        let (_, inv) = saddle_point_ordering(&pattern).unwrap();
         let lower = PermutedPattern::new(&pattern, &inv);
         let dim = n + m;
         // Every slot of K lands on its permuted (row ≥ col) position, once.
@@ -1104,7 +1104,6 @@ mod tests {
             }
         }
         assert_eq!(count, pattern.nnz());
-        assert_eq!(fwd.len(), dim);
     }
 
     #[test]

@@ -69,6 +69,8 @@ pub struct KktPattern {
     /// Off-diagonal slots in row/column `i` of `K` (`touching[touch_ptr[i]..touch_ptr[i + 1]]`),
     /// for pinning variables and dropping rows.
     touching: Vec<usize>,
+    /// The other row/column of every slot in `touching`.
+    touch_other: Vec<usize>,
     touch_ptr: Vec<usize>,
 }
 
@@ -205,14 +207,17 @@ impl KktPattern {
             touch_ptr[i + 1] += touch_ptr[i];
         }
         let mut touching = vec![0usize; touch_ptr[dim]];
+        let mut touch_other = vec![0usize; touch_ptr[dim]];
         let mut next = touch_ptr.clone();
         for c in 0..dim {
             for s in col_ptr[c]..col_ptr[c + 1] {
                 let r = row_idx[s];
                 if r != c {
                     touching[next[r]] = s;
+                    touch_other[next[r]] = c;
                     next[r] += 1;
                     touching[next[c]] = s;
+                    touch_other[next[c]] = r;
                     next[c] += 1;
                 }
             }
@@ -227,6 +232,7 @@ impl KktPattern {
             diag_slot,
             touch_ptr,
             touching,
+            touch_other,
         }
     }
 
@@ -354,6 +360,8 @@ pub struct Kkt {
     symbolic: SymbolicCholesky<usize>,
     /// Values of `K` without regularization (upper CSC).
     base: Vec<f64>,
+    /// Values of `K` with no row pinned and without regularization (upper CSC).
+    full: Vec<f64>,
     /// `max(max|base|, 1)`, the scale of `K` without regularization.
     scale: f64,
     /// Values of `K` as factored.
@@ -621,6 +629,7 @@ impl Kkt {
             permuted,
             symbolic,
             base: vec![0.0; nnz],
+            full: vec![0.0; nnz],
             scale: 1.0,
             values: vec![0.0; nnz],
             permuted_values: vec![0.0; nnz],
@@ -659,6 +668,42 @@ impl Kkt {
         &self.pattern
     }
 
+    /// The row roles of the last assembly.
+    pub fn roles(&self) -> &[RowRole] {
+        &self.roles
+    }
+
+    /// Whether the last factorization succeeded (and nothing was assembled since).
+    pub fn is_factored(&self) -> bool {
+        self.factored
+    }
+
+    /// The `δ_c` of the last factorization.
+    pub fn delta_c(&self) -> f64 {
+        self.delta_c
+    }
+
+    /// Column `i` of `K` as if no row were pinned, without regularization:
+    /// its off-diagonal entries `(row, value)` and its diagonal.
+    pub fn unpinned_column(&self, i: usize, out: &mut Vec<(usize, f64)>) -> f64 {
+        let p = &self.pattern;
+        out.clear();
+        let range = p.touch_ptr[i]..p.touch_ptr[i + 1];
+        for (&s, &j) in p.touching[range.clone()].iter().zip(&p.touch_other[range]) {
+            out.push((j, self.full[s]));
+        }
+        self.full[p.diag_slot[i]]
+    }
+
+    /// Refactors the last assembly with the given regularization (no inertia
+    /// control); whether its inertia is `(n, m, 0)`.
+    pub fn factor_at(&mut self, delta_w: f64, delta_c: f64, settings: &InertiaSettings) -> bool {
+        let (n, m) = (self.pattern.n, self.pattern.m);
+        let i = self.factor(delta_w, delta_c, settings.tiny_pivot);
+        self.factored = i.positive == n && i.negative == m && i.tiny == 0;
+        self.factored
+    }
+
     /// Refills `K` from Hessian and Jacobian values (NLP structure order) and the row roles.
     pub fn assemble(&mut self, hess: &[f64], jac: &[f64], roles: &[RowRole]) {
         let p = &self.pattern;
@@ -671,6 +716,7 @@ impl Kkt {
         for (v, &s) in jac.iter().zip(&p.jac_slot) {
             self.base[s] += v;
         }
+        self.full.copy_from_slice(&self.base);
         for (i, &role) in roles.iter().enumerate() {
             if role == RowRole::Pinned {
                 for &s in p.touching(i) {

@@ -20,6 +20,7 @@
 //!
 //! Deterministic: the same input gives the same bits.
 
+pub mod bordered;
 pub mod kkt;
 pub mod line_search;
 pub mod log;

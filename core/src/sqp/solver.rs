@@ -524,6 +524,15 @@ fn second_order_correction(
         };
         rhs[n + i] = -(c_trial[i] - target);
     }
+    // A step solved through the borders of an earlier factorization (see
+    // `super::bordered`) left `K` factored for another working set.
+    let roles = ws.roles();
+    if !kkt.is_factored() || kkt.roles() != roles.as_slice() {
+        kkt.assemble(&pt.hess, &pt.jac, &roles);
+        if !kkt.factor_at(step.delta_w, 0.0, &settings.inertia) {
+            return None;
+        }
+    }
     kkt.solve(&mut rhs, 1);
     let mut x_soc: Vec<f64> = (0..n).map(|j| x_trial[j] + rhs[j]).collect();
     for j in 0..n {
@@ -533,7 +542,6 @@ fn second_order_correction(
         }
         x_soc[j] = x_soc[j].clamp(model.x_lo[j], model.x_hi[j]);
     }
-    let _ = pt;
     let mut c_soc = vec![0.0; m];
     let f = model.eval_fc(&x_soc, &mut c_soc).ok()?;
     let phi = f + nu * model.violation(&c_soc).0;

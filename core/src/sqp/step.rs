@@ -8,12 +8,16 @@
 //!    right signs, it solves the full QP: take it.
 //! 2. **Primal active-set solve.** If only bounds or inequalities outside
 //!    `W`, or the signs of its multipliers, are wrong, solve the QP by a
-//!    primal active-set method from `W`, one KKT factorization per change of
-//!    the working set; take its step if it descends the merit function. A
-//!    working set that changes by a few members (a pitch bound reached at
-//!    one more node) then costs a few factorizations, not a QP: the default
-//!    multistarts of eleven head-only instances took 14 s instead of 26 s
-//!    (BENCHMARKS.md, "Primal active-set steps before the QP").
+//!    primal active-set method from `W`; take its step if it descends the
+//!    merit function. Each change of the working set is solved against the
+//!    last factorization through the Schur complement of a bordered system
+//!    ([`super::bordered`]) — a solve instead of a factorization — and
+//!    factored afresh only when the borders refuse it. A working set that
+//!    changes by a few members (a pitch bound reached at one more node) then
+//!    costs a few solves, not a QP: the default multistarts of eleven
+//!    head-only instances took 14 s instead of 26 s with a factorization per
+//!    change (BENCHMARKS.md, "Primal active-set steps before the QP"), and
+//!    the borders halved a head-only multistart at N = 320.
 //! 3. **Convex QP.** Otherwise solve the QP with clarabel and the
 //!    element-wise convexified Hessian ([`super::qp`]), read the new working
 //!    set off its solution, and try step 1 once more on that set (to keep
@@ -24,6 +28,7 @@
 //!
 //! Everything here is in the solver's scaled units.
 
+use super::bordered::Bordered;
 use super::kkt::{Kkt, KktError, Regularization, RowRole};
 use super::model::{Model, Point, RowKind};
 use super::qp::{self, QpOptions, QpOutcome};
@@ -85,7 +90,8 @@ impl WorkingSet {
         WorkingSet { vars, cons }
     }
 
-    fn roles(&self) -> Vec<RowRole> {
+    /// The row roles of `K` for this set: free variables and rows in the set are active.
+    pub fn roles(&self) -> Vec<RowRole> {
         self.vars
             .iter()
             .map(|a| {
@@ -195,9 +201,22 @@ pub fn working_set_step(
     kkt: &mut Kkt,
     settings: &Settings,
 ) -> Result<KktStep, KktError> {
+    bordered_step(model, pt, ws, kkt, settings, None)
+}
+
+/// [`working_set_step`], solved through the borders of an earlier
+/// factorization when they take the set (see [`super::bordered`]), and by a
+/// factorization of its own otherwise.
+fn bordered_step(
+    model: &Model,
+    pt: &Point,
+    ws: &WorkingSet,
+    kkt: &mut Kkt,
+    settings: &Settings,
+    border: Option<&mut Bordered>,
+) -> Result<KktStep, KktError> {
     let (n, m) = (model.n, model.m);
-    kkt.assemble(&pt.hess, &pt.jac, &ws.roles());
-    let reg = kkt.factor_with_inertia_control(&settings.inertia)?;
+    let roles = ws.roles();
     // Prescribed steps of pinned variables: t_j = bound − x_j.
     let mut t = vec![0.0; n];
     for j in 0..n {
@@ -225,7 +244,20 @@ pub fn working_set_step(
             rhs[n + i] = -(pt.c[i] - con_target(model, i, ws.cons[i])) - jt[i];
         }
     }
-    kkt.solve(&mut rhs, 1);
+    let bordered = border.and_then(|b| b.solve(kkt, &roles, &mut rhs).then(|| b.delta_w()));
+    let reg = match bordered {
+        Some(delta_w) => Regularization {
+            delta_w,
+            delta_c: 0.0,
+            factorizations: 0,
+        },
+        None => {
+            kkt.assemble(&pt.hess, &pt.jac, &roles);
+            let reg = kkt.factor_with_inertia_control(&settings.inertia)?;
+            kkt.solve(&mut rhs, 1);
+            reg
+        }
+    };
     let d = rhs[..n].to_vec();
     let lambda = rhs[n..].to_vec();
     // Bound multipliers of pinned variables from stationarity: z = −(g + H d + Jᵀλ).
@@ -366,8 +398,12 @@ fn curvature_along(hd: &[f64], d: &[f64], delta_w: f64) -> f64 {
         + delta_w * d.iter().map(|x| x * x).sum::<f64>()
 }
 
-/// How many changes of the working set one active-set solve may make.
-const MAX_CHANGES: usize = 24;
+/// How many changes of the working set one active-set solve may make. With
+/// 24 (when every change cost a factorization) a head-only strike at
+/// N = 320, whose active stretch of the pitch bound moves one node per
+/// change, fell back to the convexified QP 58 times in 105 iterations; with
+/// 48 twice in 60 (BENCHMARKS.md, "Bordered working-set changes").
+const MAX_CHANGES: usize = 48;
 
 /// Whether the rows in the working set hold at `x + d`, given `jd = J d` (a
 /// regularized solve of an inconsistent working set satisfies them only in
@@ -497,8 +533,9 @@ fn set_activity(ws: &mut WorkingSet, m: Member, a: Activity) {
     }
 }
 
-/// A primal active-set solve of the QP, started on `ws`, with one KKT
-/// factorization per change of the working set: the path starts at `d = 0`
+/// A primal active-set solve of the QP, started on `ws`, with one bordered
+/// solve (or, when the borders refuse the set, one KKT factorization) per
+/// change of the working set: the path starts at `d = 0`
 /// and moves towards the working-set step; a bound or inequality outside
 /// the set that blocks the path joins it there, and at the working-set
 /// step itself the member with the most wrongly signed multiplier leaves
@@ -526,14 +563,19 @@ fn active_set_step(
     let step = (|| {
         let mut trial = ws.clone();
         let mut at = vec![0.0; model.n];
+        // The changes since the last factorization, solved against it.
+        let mut border: Option<Bordered> = None;
         for _ in 0..MAX_CHANGES {
             let step = match first.take() {
                 Some(step) => step,
                 None => {
                     kkt.set_delta_floor(floor.max(used));
-                    working_set_step(model, pt, &trial, kkt, settings).ok()?
+                    bordered_step(model, pt, &trial, kkt, settings, border.as_mut()).ok()?
                 }
             };
+            if border.is_none() || step.reg.factorizations > 0 {
+                border = Bordered::new(kkt, step.reg.delta_w);
+            }
             used = used.max(step.reg.delta_w);
             if !rows_hold(model, pt, &trial, &step.jd) {
                 return None;

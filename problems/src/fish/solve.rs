@@ -311,8 +311,15 @@ const ROLL_OFFSETS: [f64; 3] = [0.0, PI, -PI];
 const YAW_OFFSETS: [f64; 7] = [0.0, 0.8, -0.8, 1.6, -1.6, PI, -PI];
 /// How many of the best full-terminal optima seed the head-only solve.
 const TERMINAL_SEEDS: usize = 5;
-/// Iteration limit of the full-terminal solves behind the seeds.
-const PROXY_ITERATIONS: usize = 40;
+/// Iteration limit of the full-terminal solves behind the seeds. On 32
+/// random head-only instances every seed that reached the best optimum came
+/// from a full-terminal solve of at most 23 iterations but one (35, on an
+/// instance where all fifteen starts reached it), while a fifth of the 704
+/// full-terminal solves ran into the limit of 40 then and took half of the
+/// seeding time. With 25: the same optima on 48 instances, their default
+/// multistarts 46.9 s → 41.0 s in all (BENCHMARKS.md, "Bordered working-set
+/// changes").
+const PROXY_ITERATIONS: usize = 25;
 
 /// Starts for the head-only terminal (§4.1 of the paper): full-terminal
 /// optima for a grid of final orientations, the best few of them.

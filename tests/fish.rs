@@ -596,6 +596,27 @@ fn continuation_in_n_reaches_the_optimum_of_the_fine_multistart() {
 }
 
 #[test]
+fn head_only_refinements_stay_on_their_branches() {
+    // The reference strike with only the nose prescribed (1.105, 1.5, 1.0):
+    // every coarse optimum refined to N = 160 with its multipliers carried
+    // along converges in a few iterations (with zero multipliers, `H_qq = 0`
+    // at the first step, one took up to the iteration limit at N = 80 and 160).
+    let text = REFERENCE_INSTANCE.replace(
+        "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]",
+        "nose = [1.105, 1.5, 1.0]",
+    );
+    let inst = instance::parse(&text, "head-only").unwrap().with_nodes(160);
+    let r = solve_from(&inst, Starts::Continuation(solve::default_starts(&inst)));
+    eprintln!("{:?}", r.starts);
+    assert_meets_spec(&inst, &r);
+    assert!(!r.starts.is_empty() && r.starts.len() <= solve::REFINED_OPTIMA);
+    for s in &r.starts {
+        assert_eq!(s.status, Status::Optimal, "{s:?}");
+        assert!(s.iterations <= 12, "{s:?}");
+    }
+}
+
+#[test]
 fn continuation_on_a_coarse_instance_is_the_plain_multistart() {
     let inst = reference();
     let plain = solve_from(&inst, Starts::Multistart(6));

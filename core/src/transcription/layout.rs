@@ -166,6 +166,72 @@ impl Layout {
         }
     }
 
+    /// Constraint multipliers of a solve on `coarse` (the same problem on
+    /// another grid) carried to this layout, as a warm start for a
+    /// refinement. With the step `h`, the DEL rows are `h` times a residual
+    /// of the continuous dynamics, as the cost `Σ h K` is `h` times its
+    /// integrand, so their multipliers approximate the costate and carry
+    /// over as functions of time (linear interpolation between the coarse
+    /// interior nodes; the ends (A14), (A15) to the ends). Node and midpoint
+    /// rows are `O(1)` residuals: their multipliers scale with `h` (`× h_f /
+    /// h_c`). The terminal output rows balance `D2 L_d ∼ M / h` at the last
+    /// node: `× h_c / h_f`. `None` if the layouts differ other than in `N`
+    /// or `lambda` does not fit `coarse`.
+    pub fn carry_multipliers(&self, coarse: &Layout, lambda: &[f64]) -> Option<Vec<f64>> {
+        let same = self.n == coarse.n
+            && self.m == coarse.m
+            && self.end_velocity == coarse.end_velocity
+            && self.free_time == coarse.free_time
+            && self.node_constraints == coarse.node_constraints
+            && self.midpoint_constraints == coarse.midpoint_constraints
+            && self.output_rows == coarse.output_rows;
+        if !same || lambda.len() != coarse.num_constraints() || coarse.nodes < 3 {
+            return None;
+        }
+        let (nf, nc) = (self.nodes, coarse.nodes);
+        let ratio = (nc - 1) as f64 / (nf - 1) as f64; // h_f / h_c
+        // `f(k, i)` of coarse row block `k` at normalized time `tau`, linear in
+        // the coarse node (or midpoint) times `(k + offset) / (nc − 1)` over `ks`.
+        let at = |tau: f64, offset: f64, ks: Range<usize>, f: &dyn Fn(usize) -> f64| {
+            let pos = tau * (nc - 1) as f64 - offset;
+            let lo = (pos.floor().max(ks.start as f64) as usize).min(ks.end - 1);
+            let hi = (lo + 1).min(ks.end - 1);
+            let a = (pos - lo as f64).clamp(0.0, 1.0);
+            (1.0 - a) * f(lo) + a * f(hi)
+        };
+        let mut out = vec![0.0; self.num_constraints()];
+        for k in 0..nf {
+            let tau = k as f64 / (nf - 1) as f64;
+            if let Some(rows) = self.del_rows(k) {
+                for (i, r) in rows.enumerate() {
+                    let del = |kc: usize| coarse.del_rows(kc).map_or(0.0, |c| lambda[c.start + i]);
+                    out[r] = if k == 0 {
+                        del(0)
+                    } else if k == nf - 1 {
+                        del(nc - 1)
+                    } else {
+                        at(tau, 0.0, 1..nc - 1, &del)
+                    };
+                }
+            }
+            for (i, r) in self.node_constraint_rows(k).enumerate() {
+                let node = |kc: usize| lambda[coarse.node_constraint_rows(kc).start + i];
+                out[r] = ratio * at(tau, 0.0, 0..nc, &node);
+            }
+            if k < nf - 1 {
+                let tau = (k as f64 + 0.5) / (nf - 1) as f64;
+                for (i, r) in self.midpoint_constraint_rows(k).enumerate() {
+                    let mid = |kc: usize| lambda[coarse.midpoint_constraint_rows(kc).start + i];
+                    out[r] = ratio * at(tau, 0.5, 0..nc - 1, &mid);
+                }
+            }
+        }
+        for (r, c) in self.output_rows().zip(coarse.output_rows()) {
+            out[r] = lambda[c] / ratio;
+        }
+        Some(out)
+    }
+
     /// The trapezoidal weight `w_k` of node `k` (½ at the ends, 1 inside).
     pub fn trapezoid_weight(&self, k: usize) -> f64 {
         if k == 0 || k == self.nodes - 1 {
@@ -179,6 +245,78 @@ impl Layout {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn carrying_multipliers_to_the_same_grid_is_the_identity() {
+        let l = Layout::new(2, 1, 6, true, false, 1, 2, 3);
+        let lambda: Vec<f64> = (0..l.num_constraints()).map(|i| (i as f64).sin()).collect();
+        let carried = l.carry_multipliers(&l, &lambda).unwrap();
+        for (a, b) in carried.iter().zip(&lambda) {
+            assert!((a - b).abs() <= 1e-15, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn carried_multipliers_follow_time_and_scale_with_the_step() {
+        // Coarse N = 5 (h_c = 1/4), fine N = 9 (h_f = 1/8), two coordinates,
+        // one node and one midpoint constraint, three output rows.
+        let (coarse, fine) = (
+            Layout::new(2, 1, 5, false, false, 1, 1, 3),
+            Layout::new(2, 1, 9, false, false, 1, 1, 3),
+        );
+        // Every multiplier a linear function of its row's time.
+        let f = |t: f64, i: usize| 1.0 + 2.0 * t + i as f64;
+        let mut lambda = vec![0.0; coarse.num_constraints()];
+        for k in 0..5 {
+            let t = k as f64 / 4.0;
+            if let Some(rows) = coarse.del_rows(k) {
+                for (i, r) in rows.enumerate() {
+                    lambda[r] = f(t, i);
+                }
+            }
+            lambda[coarse.node_constraint_rows(k).start] = f(t, 0);
+            if k < 4 {
+                lambda[coarse.midpoint_constraint_rows(k).start] = f(t + 0.125, 0);
+            }
+        }
+        for (j, r) in coarse.output_rows().enumerate() {
+            lambda[r] = j as f64 + 1.0;
+        }
+        let carried = fine.carry_multipliers(&coarse, &lambda).unwrap();
+        for k in 0..9 {
+            let t = k as f64 / 8.0;
+            if let Some(rows) = fine.del_rows(k) {
+                for (i, r) in rows.enumerate() {
+                    // Interior DEL rows are interpolated between the coarse
+                    // interior nodes (t in [1/4, 3/4]), held beyond; (A14) is
+                    // carried to (A14).
+                    let expected = if k == 0 {
+                        f(0.0, i)
+                    } else {
+                        f(t.clamp(0.25, 0.75), i)
+                    };
+                    assert!((carried[r] - expected).abs() < 1e-12, "DEL {k},{i}");
+                }
+            }
+            let r = fine.node_constraint_rows(k).start;
+            assert!((carried[r] - 0.5 * f(t, 0)).abs() < 1e-12, "node {k}");
+            if k < 8 {
+                let r = fine.midpoint_constraint_rows(k).start;
+                let tm = (t + 1.0 / 16.0).clamp(0.125, 0.875);
+                assert!((carried[r] - 0.5 * f(tm, 0)).abs() < 1e-12, "midpoint {k}");
+            }
+        }
+        for (j, r) in fine.output_rows().enumerate() {
+            assert!(
+                (carried[r] - 2.0 * (j as f64 + 1.0)).abs() < 1e-12,
+                "output {j}"
+            );
+        }
+        // Layouts of different problems, or multipliers of the wrong length, do not carry.
+        let other = Layout::new(2, 1, 9, true, false, 1, 1, 3);
+        assert!(other.carry_multipliers(&coarse, &lambda).is_none());
+        assert!(fine.carry_multipliers(&coarse, &lambda[1..]).is_none());
+    }
 
     #[test]
     fn rows_and_variables_tile_without_gaps() {

@@ -478,8 +478,8 @@ fn named_starts(
 /// The multistart runs at [`COARSE_NODES`]; its best distinct optima are
 /// refined on grids of twice as many nodes at a time up to the instance's
 /// (40 → 80 → 160, ...), the best distinct optima of each grid carried to the
-/// next: a refinement from a grid half as fine starts close to its branch's
-/// optimum. Measured on the reference instance and random ones of every kind
+/// next, trajectory and multipliers: a refinement from a grid half as fine
+/// starts close to its branch's optimum. Measured on the reference instance and random ones of every kind
 /// at N = 80 and 160 (BENCHMARKS.md, "Continuation in N").
 fn continuation(
     inst: &FishInstance,
@@ -507,6 +507,10 @@ fn continuation(
     };
     let mut nodes = COARSE_NODES;
     let mut lost = None;
+    // The layout the kept optima were solved on.
+    let mut coarse_layout = Dmoc::new(sys.as_ref(), inst.with_nodes(COARSE_NODES).spec.clone())?
+        .layout()
+        .clone();
     loop {
         if kept.is_empty() {
             // Nothing to continue from: every start on the fine grid.
@@ -515,10 +519,22 @@ fn continuation(
         nodes = (2 * nodes).min(inst.spec.nodes);
         let level = inst.with_nodes(nodes);
         let nlp = Dmoc::new(sys.as_ref(), level.spec.clone())?;
+        // The coarse multipliers come along: started with zero multipliers
+        // (`H_qq = 0`) a head-only refinement to N = 320 failed at its first
+        // step, and others took up to the iteration limit instead of 5–8
+        // iterations (BENCHMARKS.md, "Continuation in N").
         let named = kept
             .iter()
-            .map(|(name, r)| trajectory_start(&level, &nlp, name, &TrajectoryGuess::of(r), false))
-            .collect::<Result<Vec<_>, _>>()?;
+            .map(|(name, r)| {
+                let mut start =
+                    trajectory_start(&level, &nlp, name, &TrajectoryGuess::of(r), false)?;
+                if let StartPoint::Point(p) = &mut start.start {
+                    p.lambda = nlp.layout().carry_multipliers(&coarse_layout, &r.lambda);
+                }
+                Ok(start)
+            })
+            .collect::<Result<Vec<_>, FishError>>()?;
+        coarse_layout = nlp.layout().clone();
         drop(nlp);
         let ms = multistart::solve(sys.as_ref(), &level.spec, &refine, &named)?;
         // `named` is cheapest branch first: say so if that branch is lost.

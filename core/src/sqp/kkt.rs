@@ -360,8 +360,9 @@ pub struct Kkt {
     symbolic: SymbolicCholesky<usize>,
     /// Values of `K` without regularization (upper CSC).
     base: Vec<f64>,
-    /// Values of `K` with no row pinned and without regularization (upper CSC).
-    full: Vec<f64>,
+    /// The values pinning overwrote in the last assembly (the off-diagonal
+    /// slots and diagonals of pinned rows and columns; stale elsewhere).
+    unpinned: Vec<f64>,
     /// `max(max|base|, 1)`, the scale of `K` without regularization.
     scale: f64,
     /// Values of `K` as factored.
@@ -629,7 +630,7 @@ impl Kkt {
             permuted,
             symbolic,
             base: vec![0.0; nnz],
-            full: vec![0.0; nnz],
+            unpinned: vec![0.0; nnz],
             scale: 1.0,
             values: vec![0.0; nnz],
             permuted_values: vec![0.0; nnz],
@@ -683,16 +684,18 @@ impl Kkt {
         self.delta_c
     }
 
-    /// Column `i` of `K` as if no row were pinned, without regularization:
-    /// its off-diagonal entries `(row, value)` and its diagonal.
+    /// Column `i` of `K` as if it were not pinned, without regularization: its
+    /// off-diagonal entries `(row, value)` and its diagonal. `i` must be
+    /// pinned in the last assembly.
     pub fn unpinned_column(&self, i: usize, out: &mut Vec<(usize, f64)>) -> f64 {
+        debug_assert_eq!(self.roles[i], RowRole::Pinned);
         let p = &self.pattern;
         out.clear();
         let range = p.touch_ptr[i]..p.touch_ptr[i + 1];
         for (&s, &j) in p.touching[range.clone()].iter().zip(&p.touch_other[range]) {
-            out.push((j, self.full[s]));
+            out.push((j, self.unpinned[s]));
         }
-        self.full[p.diag_slot[i]]
+        self.unpinned[p.diag_slot[i]]
     }
 
     /// Refactors the last assembly with the given regularization (no inertia
@@ -716,7 +719,15 @@ impl Kkt {
         for (v, &s) in jac.iter().zip(&p.jac_slot) {
             self.base[s] += v;
         }
-        self.full.copy_from_slice(&self.base);
+        // Saved before any is overwritten (a slot between two pinned rows is visited twice).
+        for (i, &role) in roles.iter().enumerate() {
+            if role == RowRole::Pinned {
+                for &s in p.touching(i) {
+                    self.unpinned[s] = self.base[s];
+                }
+                self.unpinned[p.diag_slot[i]] = self.base[p.diag_slot[i]];
+            }
+        }
         for (i, &role) in roles.iter().enumerate() {
             if role == RowRole::Pinned {
                 for &s in p.touching(i) {

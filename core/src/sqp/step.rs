@@ -17,7 +17,8 @@
 //!    costs a few solves, not a QP: the default multistarts of eleven
 //!    head-only instances took 14 s instead of 26 s with a factorization per
 //!    change (BENCHMARKS.md, "Primal active-set steps before the QP"), and
-//!    the borders halved a head-only multistart at N = 320.
+//!    with the borders a head-only multistart at N = 320 took 27 s instead
+//!    of 43 s ("Bordered working-set changes").
 //! 3. **Convex QP.** Otherwise solve the QP with clarabel and the
 //!    element-wise convexified Hessian ([`super::qp`]), read the new working
 //!    set off its solution, and try step 1 once more on that set (to keep
@@ -401,8 +402,9 @@ fn curvature_along(hd: &[f64], d: &[f64], delta_w: f64) -> f64 {
 /// How many changes of the working set one active-set solve may make. With
 /// 24 (when every change cost a factorization) a head-only strike at
 /// N = 320, whose active stretch of the pitch bound moves one node per
-/// change, fell back to the convexified QP 58 times in 105 iterations; with
-/// 48 twice in 60 (BENCHMARKS.md, "Bordered working-set changes").
+/// change, ran out of changes 58 times in 105 iterations (35 convexified
+/// QPs); with 48, twice in 60 (6 QPs) (BENCHMARKS.md, "Bordered
+/// working-set changes").
 const MAX_CHANGES: usize = 48;
 
 /// Whether the rows in the working set hold at `x + d`, given `jd = J d` (a

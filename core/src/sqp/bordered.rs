@@ -425,8 +425,16 @@ mod tests {
                 );
             }
         }
-        // K₀ itself is untouched: its own solve still holds.
+        // K₀ itself is untouched: still assembled for its own set, and its
+        // factorization still solves that set.
         assert_eq!(kkt.roles(), base.as_slice());
+        let rhs = rng.vector(N + M, -2.0, 2.0);
+        let expected = direct(&structure, &hess, &jac, &base, &rhs);
+        let mut x = rhs;
+        kkt.solve(&mut x, 1);
+        for (a, b) in x.iter().zip(&expected) {
+            assert!((a - b).abs() <= 1e-10 * (1.0 + b.abs()), "K₀: {a} vs {b}");
+        }
     }
 
     #[test]

@@ -1002,3 +1002,53 @@ fn bounds_that_become_active_together_are_found_without_a_qp() {
     assert_eq!(first.step_length, 1.0);
     assert_eq!(r.iterations, 1);
 }
+
+// ---------------------------------------------------------------------------
+// 10. Negative curvature opened by a bound that leaves the working set
+// ---------------------------------------------------------------------------
+
+/// `min −x² + 2.5x + (y − x)²` on `x ∈ [−1, 1]`, `y` free: from `(1, 1)` the
+/// upper bound's multiplier says leave, and the reduced Hessian without the
+/// bound is indefinite (`−2` along `(−1, −1)`); the minimum is at the other
+/// bound, `(−1, −1)`, `f = −3.5`.
+struct ConcaveAcross;
+
+impl DenseProblem<2> for ConcaveAcross {
+    fn num_constraints(&self) -> usize {
+        0
+    }
+    fn objective<D: Dual>(&self, x: &[Real<D>; 2]) -> Real<D> {
+        let d = x[1] - x[0];
+        -(x[0] * x[0]) + x[0] * 2.5 + d * d
+    }
+    fn constraints<D: Dual>(&self, _x: &[Real<D>; 2], _c: &mut [Real<D>]) {}
+    fn bounds(&self) -> Bounds {
+        Bounds {
+            x_lo: vec![-1.0, f64::NEG_INFINITY],
+            x_hi: vec![1.0, f64::INFINITY],
+            c_lo: vec![],
+            c_hi: vec![],
+        }
+    }
+}
+
+#[test]
+fn a_bound_that_opens_negative_curvature_is_left_along_it() {
+    let mut nlp = DenseNlp::<_, 2>(ConcaveAcross);
+    let r = solve(&mut nlp, &Start::cold(vec![1.0, 1.0]), &Settings::default()).expect("solve");
+    eprintln!(
+        "{} in {} iterations: x = {:?}, f = {}",
+        r.status, r.iterations, r.x, r.objective
+    );
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert!(
+        (r.x[0] + 1.0).abs() <= 1e-9 && (r.x[1] + 1.0).abs() <= 1e-6,
+        "x = {:?}",
+        r.x
+    );
+    assert!((r.objective + 3.5).abs() <= 1e-9, "f = {}", r.objective);
+    // Along the direction of negative curvature to the other bound: one
+    // step. Regularizing the indefinite model instead (δ_w = 100, steps of
+    // 0.005) took 10 iterations.
+    assert!(r.iterations <= 2, "{} iterations", r.iterations);
+}

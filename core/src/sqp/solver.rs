@@ -8,7 +8,9 @@ use std::time::Instant;
 use crate::nlp::{Nlp, Structure};
 
 use super::kkt::Kkt;
-use super::line_search::{self, Merit, armijo, directional_derivative, update_penalty};
+use super::line_search::{
+    self, Merit, above_noise, armijo, directional_derivative, update_penalty, violation_noise,
+};
 use super::measures::{Measures, measure};
 use super::model::{Model, Point};
 use super::settings::Settings;
@@ -164,6 +166,7 @@ impl Solver {
         let mut step_seconds = 0.0;
         let mut floor = 0.0;
         let mut retries = 0;
+        let noise = violation_noise(&model, settings.constraint_tol);
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -194,7 +197,7 @@ impl Solver {
                     ),
                 );
             }
-            let current = line_search::merit(&model, &pt);
+            let current = line_search::merit(&model, &pt, noise);
             let t_step = Instant::now();
             let computed = step::compute(&model, &pt, &ws, &mut kkt, nu, &settings);
             step_seconds += t_step.elapsed().as_secs_f64();
@@ -215,12 +218,13 @@ impl Solver {
             };
             let gd: f64 = pt.g.iter().zip(&step.d).map(|(a, b)| a * b).sum();
             let lambda_max = step.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let theta_lin = above_noise(step.linearized_violation, noise);
             nu = update_penalty(
                 nu.max(step.penalty),
                 gd,
                 step.curvature,
-                current.theta,
-                step.linearized_violation,
+                above_noise(current.theta, noise),
+                theta_lin,
                 lambda_max,
             );
             let stalled_elastic = step.kind == StepKind::Elastic
@@ -236,7 +240,7 @@ impl Solver {
                     ),
                 );
             }
-            let dd = directional_derivative(gd, nu, current.theta, step.linearized_violation);
+            let dd = directional_derivative(gd, nu, above_noise(current.theta, noise), theta_lin);
             let step_size = step.d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let x_size = pt.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
             if step_size <= 1e-14 * x_size {
@@ -443,7 +447,7 @@ fn line_search_step(
         project(model, &mut x_trial);
         if let Ok(f) = model.eval_fc(&x_trial, &mut c_trial) {
             let theta_trial = model.violation(&c_trial).0;
-            let phi = f + nu * theta_trial;
+            let phi = current.at(f, theta_trial).value(nu);
             if armijo(phi, phi0, settings.armijo, alpha, dd) {
                 return Some((alpha, x_trial, f, c_trial, false));
             }
@@ -454,7 +458,7 @@ fn line_search_step(
                 && step.kind == StepKind::Kkt
                 && theta_trial > SOC_FRACTION * current.theta
                 && let Some(acc) = second_order_correction(
-                    model, pt, step, kkt, &x_trial, &c_trial, nu, phi0, dd, settings,
+                    model, pt, step, kkt, &x_trial, &c_trial, nu, current, dd, settings,
                 )
             {
                 return Some(acc);
@@ -509,7 +513,7 @@ fn second_order_correction(
     x_trial: &[f64],
     c_trial: &[f64],
     nu: f64,
-    phi0: f64,
+    current: Merit,
     dd: f64,
     settings: &Settings,
 ) -> Option<Accepted> {
@@ -544,6 +548,6 @@ fn second_order_correction(
     }
     let mut c_soc = vec![0.0; m];
     let f = model.eval_fc(&x_soc, &mut c_soc).ok()?;
-    let phi = f + nu * model.violation(&c_soc).0;
-    armijo(phi, phi0, settings.armijo, 1.0, dd).then_some((1.0, x_soc, f, c_soc, true))
+    let phi = current.at(f, model.violation(&c_soc).0).value(nu);
+    armijo(phi, current.value(nu), settings.armijo, 1.0, dd).then_some((1.0, x_soc, f, c_soc, true))
 }

@@ -18,7 +18,10 @@
 //!    head-only instances took 14 s instead of 26 s with a factorization per
 //!    change (BENCHMARKS.md, "Primal active-set steps before the QP"), and
 //!    with the borders a head-only multistart at N = 320 took 27 s instead
-//!    of 43 s ("Bordered working-set changes").
+//!    of 43 s ("Bordered working-set changes"). A bound whose release opens
+//!    negative curvature of the model is left along that direction, to the
+//!    bound that stops it, instead of regularizing the model until it is
+//!    convex again ("Negative curvature and the round-off floor").
 //! 3. **Convex QP.** Otherwise solve the QP with clarabel and the
 //!    element-wise convexified Hessian ([`super::qp`]), read the new working
 //!    set off its solution, and try step 1 once more on that set (to keep
@@ -541,7 +544,9 @@ fn set_activity(ws: &mut WorkingSet, m: Member, a: Activity) {
 /// and moves towards the working-set step; a bound or inequality outside
 /// the set that blocks the path joins it there, and at the working-set
 /// step itself the member with the most wrongly signed multiplier leaves
-/// it. Ends when no member blocks and every multiplier has the right sign —
+/// it (a bound whose release opens negative curvature of the model is left
+/// along that direction to the bound that stops it, see
+/// [`descent_direction`]). Ends when no member blocks and every multiplier has the right sign —
 /// the QP's solution with the regularized Hessian each factorization chose.
 /// `first` is the working-set step on `ws` if already computed. `None` if a
 /// working set is inconsistent, a factorization fails, or the set does not
@@ -594,8 +599,34 @@ fn active_set_step(
                 continue;
             }
             if let Some(m) = most_wrongly_signed(model, &trial, &step.lambda, &step.z) {
+                let curve = match m {
+                    Member::Var(i) => {
+                        descent_direction(model, &trial, i, kkt, border.as_mut(), step.reg.delta_w)
+                    }
+                    Member::Con(_) => None,
+                };
                 set_activity(&mut trial, m, Activity::Inactive);
                 at = step.d;
+                // Without the member the model curves down: the set alone
+                // would need more regularization, and its step would only
+                // creep (δ_w = 100 at every iteration of a head-only start,
+                // 500 iterations). Follow the curve to the bound that stops
+                // it, which joins the set (Gill & Murray's inertia-controlling
+                // active-set methods).
+                if let Some(p) = curve {
+                    let big =
+                        NEGATIVE_CURVATURE_REACH / p.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                    let dir: Vec<f64> = p.iter().map(|v| big * v).collect();
+                    let (alpha, blocking) = ratio_test(model, pt, &trial, &at, &dir);
+                    if alpha < 1.0 {
+                        for (a, v) in at.iter_mut().zip(&dir) {
+                            *a += alpha * v;
+                        }
+                        for (m, side) in blocking {
+                            set_activity(&mut trial, m, side);
+                        }
+                    }
+                }
                 continue;
             }
             return Some(kkt_step(model, pt, step, trial, qp_iterations));
@@ -606,20 +637,71 @@ fn active_set_step(
     step
 }
 
-/// Whether `step` is a descent direction of the merit function with the penalty it would get.
-fn descends(model: &Model, pt: &Point, step: &Step, nu: f64) -> bool {
-    let theta = model.violation(&pt.c).0;
+/// How far (`‖d‖∞`) a direction of negative curvature is followed in
+/// search of a bound that stops it.
+const NEGATIVE_CURVATURE_REACH: f64 = 1e3;
+
+/// The direction `p` that releasing the pinned variable `i` of `ws` opens,
+/// if the QP model curves down along it: `p_i = ±1` (into the feasible
+/// side), the other pinned variables fixed, the working-set rows kept
+/// (`J_W p = 0`) and the free variables minimizing `½ pᵀ(H + δ_w I)p` — the
+/// solve of `ws`'s own KKT system with `p_i` prescribed. Its curvature is
+/// `pᵀ(H + δ_w I)p = p_i (K_ii p_i + Σ_j K_ji [p; μ]_j)` over the unpinned
+/// column of `i`. `None` unless it is negative: the set without `i` then has
+/// the wrong inertia at this `δ_w`.
+fn descent_direction(
+    model: &Model,
+    ws: &WorkingSet,
+    i: usize,
+    kkt: &mut Kkt,
+    border: Option<&mut Bordered>,
+    delta_w: f64,
+) -> Option<Vec<f64>> {
+    if kkt.roles()[i] != RowRole::Pinned || !kkt.is_factored() {
+        return None;
+    }
+    let roles = ws.roles();
+    let p_i = if ws.vars[i] == Activity::Upper {
+        -1.0
+    } else {
+        1.0
+    };
+    let mut column = Vec::new();
+    let diagonal = kkt.unpinned_column(i, &mut column) + delta_w;
+    let mut rhs = vec![0.0; model.n + model.m];
+    rhs[i] = p_i;
+    for &(j, v) in &column {
+        if roles[j] == RowRole::Active {
+            rhs[j] = -v * p_i;
+        }
+    }
+    if kkt.roles() == roles.as_slice() {
+        kkt.solve(&mut rhs, 1);
+    } else if !border.is_some_and(|b| b.solve(kkt, &roles, &mut rhs)) {
+        return None;
+    }
+    let coupling: f64 = column
+        .iter()
+        .filter(|&&(j, _)| roles[j] == RowRole::Active)
+        .map(|&(j, v)| v * rhs[j])
+        .sum();
+    let curvature = p_i * (diagonal * p_i + coupling);
+    let scale = diagonal.abs() + coupling.abs();
+    (curvature < -1e-10 * scale && rhs.iter().all(|v| v.is_finite()))
+        .then(|| rhs[..model.n].to_vec())
+}
+
+/// Whether `step` is a descent direction of the merit function with the
+/// penalty it would get (violations below `noise` count as zero, as in the
+/// line search).
+fn descends(model: &Model, pt: &Point, step: &Step, nu: f64, noise: f64) -> bool {
+    use super::line_search::{above_noise, directional_derivative, update_penalty};
+    let theta = above_noise(model.violation(&pt.c).0, noise);
+    let theta_lin = above_noise(step.linearized_violation, noise);
     let gd: f64 = pt.g.iter().zip(&step.d).map(|(a, b)| a * b).sum();
     let lmax = step.lambda.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    let nu = super::line_search::update_penalty(
-        nu,
-        gd,
-        step.curvature,
-        theta,
-        step.linearized_violation,
-        lmax,
-    );
-    let dd = super::line_search::directional_derivative(gd, nu, theta, step.linearized_violation);
+    let nu = update_penalty(nu, gd, step.curvature, theta, theta_lin, lmax);
+    let dd = directional_derivative(gd, nu, theta, theta_lin);
     dd < -1e-14 * (1.0 + pt.f.abs())
 }
 
@@ -664,6 +746,7 @@ pub fn compute(
     penalty: f64,
     settings: &Settings,
 ) -> Result<Step, StepError> {
+    let noise = super::line_search::violation_noise(model, settings.constraint_tol);
     // Step 1 on the current working set: taken if it solves the QP; if only
     // bounds or inequalities outside the set, or the signs of its
     // multipliers, are wrong, the active-set solve from it (step 2).
@@ -673,7 +756,7 @@ pub fn compute(
         }
         if rows_hold(model, pt, ws, &first.jd)
             && let Some(step) = active_set_step(model, pt, ws, kkt, settings, 0, Some(first))
-            && descends(model, pt, &step, penalty)
+            && descends(model, pt, &step, penalty, noise)
         {
             return Ok(step);
         }
@@ -710,7 +793,7 @@ pub fn compute(
             // if it descends; the convexified QP's own step only as the last resort.
             if let Some(step) =
                 active_set_step(model, pt, &new_ws, kkt, settings, sol.iterations, None)
-                && descends(model, pt, &step, penalty)
+                && descends(model, pt, &step, penalty, noise)
             {
                 return Ok(step);
             }

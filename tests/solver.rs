@@ -383,6 +383,112 @@ fn scaling_is_undone_on_the_multipliers() {
     );
 }
 
+/// An NLP with variable scales on top of another one (the solver's own units only).
+struct WithScales {
+    inner: Box<dyn Nlp>,
+    scales: Vec<f64>,
+}
+
+impl Nlp for WithScales {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn bounds(&self) -> Bounds {
+        self.inner.bounds()
+    }
+    fn structure(&self) -> dmoc::nlp::Structure {
+        self.inner.structure()
+    }
+    fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError> {
+        self.inner.eval(x, request)
+    }
+    fn variable_scales(&self) -> Option<Vec<f64>> {
+        Some(self.scales.clone())
+    }
+}
+
+#[test]
+fn variable_scales_change_the_solvers_units_not_the_answer() {
+    // HS071 (bounds 1 ≤ x ≤ 5 on all four, one active at the optimum) and
+    // HS100 (no bounds) in units a hundred times apart.
+    for (name, scales) in [
+        ("HS071", vec![1.0, 0.1, 10.0, 0.01]),
+        ("HS100", vec![0.01, 1.0, 100.0, 1.0, 0.1, 1.0, 10.0]),
+    ] {
+        let case = find(name);
+        let plain = solve_case(&case, &Settings::default()).expect("solve");
+        let mut nlp = WithScales {
+            inner: (case.nlp)(),
+            scales,
+        };
+        let scaled = solve(
+            &mut nlp,
+            &Start::cold(case.x0.clone()),
+            &Settings::default(),
+        )
+        .expect("solve");
+        assert_eq!(plain.status, Status::Optimal, "{name}: {}", plain.message);
+        assert_eq!(scaled.status, Status::Optimal, "{name}: {}", scaled.message);
+        assert!(
+            f_error(scaled.objective, case.f_star) <= F_TOL,
+            "{name}: f = {}",
+            scaled.objective
+        );
+        for j in 0..case.n {
+            assert!(
+                (plain.x[j] - scaled.x[j]).abs() <= 1e-6 * (1.0 + plain.x[j].abs()),
+                "{name}: x[{j}] {} against {}",
+                scaled.x[j],
+                plain.x[j]
+            );
+            assert!(
+                (plain.z[j] - scaled.z[j]).abs() <= 1e-5 * (1.0 + plain.z[j].abs()),
+                "{name}: z[{j}] {} against {}",
+                scaled.z[j],
+                plain.z[j]
+            );
+        }
+        for (i, (a, b)) in plain.lambda.iter().zip(&scaled.lambda).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-5 * (1.0 + a.abs()),
+                "{name}: λ[{i}] {b} against {a}"
+            );
+        }
+        // The multipliers are in the problem's own units: its KKT conditions hold.
+        let (st, compl) = kkt_residuals(&mut nlp, &scaled);
+        assert!(
+            st <= 1e-5 && compl <= 1e-6,
+            "{name}: |∇L| = {st:e}, compl = {compl:e}"
+        );
+    }
+}
+
+#[test]
+fn bad_variable_scales_are_invalid() {
+    for (scales, what) in [
+        (vec![1.0, 1.0, 1.0], "3 entries"),
+        (vec![1.0, 0.0, 1.0, 1.0], "variable 1 has scale 0"),
+        (vec![1.0, 1.0, f64::NAN, 1.0], "variable 2 has scale NaN"),
+    ] {
+        let case = find("HS071");
+        let mut nlp = WithScales {
+            inner: (case.nlp)(),
+            scales,
+        };
+        match solve(
+            &mut nlp,
+            &Start::cold(case.x0.clone()),
+            &Settings::default(),
+        ) {
+            Err(SqpError::InvalidProblem(msg)) => assert!(msg.contains(what), "{msg}"),
+            other => panic!("expected an invalid problem ({what}), got {other:?}"),
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------
 // 3. Infeasible problems
 // ---------------------------------------------------------------------------

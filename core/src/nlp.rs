@@ -103,6 +103,12 @@ pub trait Nlp {
     fn structure(&self) -> Structure;
     /// Evaluates what `request` asks for at `x`.
     fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError>;
+    /// Typical magnitudes `s_j` of the variables, if some are far from 1: the
+    /// solver works in `x̃_j = x_j / s_j` (results are in the NLP's own units).
+    /// Default: none, every `s_j = 1`.
+    fn variable_scales(&self) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// Checks that every value of a filled buffer is finite.

@@ -5,6 +5,11 @@
 //! objective is multiplied by `s_f = min(1, g_max / ‖∇f‖∞)` and constraint
 //! `i` by `s_i = min(1, g_max / ‖∇c_i‖∞)`. Everything inside the solver is
 //! scaled; multipliers are unscaled on the way out (`λ = λ_s s / s_f`).
+//! Variables are scaled only where the NLP gives typical magnitudes
+//! ([`Nlp::variable_scales`]): the solver's `x̃ = x / s_x`, and `x`, `z`
+//! are unscaled on the way out (`z = z̃ / (s_f s_x)`).
+
+use std::borrow::Cow;
 
 use crate::nlp::{Bounds, EvalError, Nlp, Request, Structure};
 
@@ -28,9 +33,9 @@ pub struct Model<'a> {
     pub n: usize,
     /// Number of constraints.
     pub m: usize,
-    /// Variable bounds (unscaled; variables are not scaled).
+    /// Scaled variable bounds (`x̃ = x / s_x`).
     pub x_lo: Vec<f64>,
-    /// Variable bounds.
+    /// Scaled variable bounds.
     pub x_hi: Vec<f64>,
     /// Scaled constraint bounds.
     pub c_lo: Vec<f64>,
@@ -44,6 +49,8 @@ pub struct Model<'a> {
     pub obj_scale: f64,
     /// Constraint scales `s_i`.
     pub con_scale: Vec<f64>,
+    /// Variable scales `s_x` ([`Nlp::variable_scales`]); `None`: all 1.
+    pub var_scale: Option<Vec<f64>>,
     /// Number of NLP evaluations.
     pub evaluations: usize,
     /// Wall-clock seconds spent in NLP evaluations.
@@ -135,6 +142,23 @@ impl<'a> Model<'a> {
                 return bad(format!("Hessian block {k} names a variable ≥ {n}"));
             }
         }
+        let var_scale = nlp.variable_scales();
+        let (mut x_lo, mut x_hi) = (x_lo, x_hi);
+        if let Some(sx) = &var_scale {
+            if sx.len() != n {
+                return bad(format!(
+                    "variable scales have {} entries for {n} variables",
+                    sx.len()
+                ));
+            }
+            if let Some(j) = sx.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
+                return bad(format!("variable {j} has scale {}", sx[j]));
+            }
+            for j in 0..n {
+                x_lo[j] /= sx[j];
+                x_hi[j] /= sx[j];
+            }
+        }
         Ok(Model {
             nlp,
             n,
@@ -147,23 +171,78 @@ impl<'a> Model<'a> {
             structure,
             obj_scale: 1.0,
             con_scale: vec![1.0; m],
+            var_scale,
             evaluations: 0,
             evaluation_seconds: 0.0,
         })
+    }
+
+    /// The solver's `x̃ = x / s_x` of the NLP's own `x`.
+    pub fn scaled_x(&self, x: &[f64]) -> Vec<f64> {
+        match &self.var_scale {
+            None => x.to_vec(),
+            Some(sx) => x.iter().zip(sx).map(|(v, s)| v / s).collect(),
+        }
+    }
+
+    /// The NLP's own `x = s_x x̃` of the solver's `x̃`.
+    pub fn unscaled_x<'x>(&self, x: &'x [f64]) -> Cow<'x, [f64]> {
+        match &self.var_scale {
+            None => Cow::Borrowed(x),
+            Some(sx) => Cow::Owned(x.iter().zip(sx).map(|(v, s)| v * s).collect()),
+        }
+    }
+
+    /// The variable scale `s_j`.
+    pub fn var_scale(&self, j: usize) -> f64 {
+        self.var_scale.as_ref().map_or(1.0, |sx| sx[j])
+    }
+
+    /// Derivatives with respect to `x` turned into ones with respect to `x̃`:
+    /// `∇̃f = s_x ∇f`, Jacobian columns `× s_j`, Hessian entries `× s_a s_b`.
+    fn scale_variables(&self, g: &mut [f64], jac: &mut [f64], hess: Option<&mut [f64]>) {
+        let Some(sx) = &self.var_scale else {
+            return;
+        };
+        for (v, s) in g.iter_mut().zip(sx) {
+            *v *= s;
+        }
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            for _ in 0..b.rows {
+                for &c in &b.cols {
+                    jac[k] *= sx[c];
+                    k += 1;
+                }
+            }
+        }
+        if let Some(h) = hess {
+            let mut k = 0;
+            for b in &self.structure.hessian {
+                for &ga in b {
+                    for &gb in b {
+                        h[k] *= sx[ga] * sx[gb];
+                        k += 1;
+                    }
+                }
+            }
+        }
     }
 
     /// Chooses the scaling from the gradients at `x` (call once, before scaled evaluations).
     pub fn choose_scaling(&mut self, x: &[f64], max_gradient: f64) -> Result<(), EvalError> {
         let mut g = vec![0.0; self.n];
         let mut jac = vec![0.0; self.structure.jacobian_len()];
+        let xu = self.unscaled_x(x);
         self.nlp.eval(
-            x,
+            &xu,
             Request {
                 gradient: Some(&mut g),
                 jacobian: Some(&mut jac),
                 ..Default::default()
             },
         )?;
+        self.scale_variables(&mut g, &mut jac, None);
         self.evaluations += 1;
         let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         self.obj_scale = if gmax > max_gradient {
@@ -197,8 +276,9 @@ impl<'a> Model<'a> {
     pub fn eval_fc(&mut self, x: &[f64], c: &mut [f64]) -> Result<f64, EvalError> {
         let t0 = std::time::Instant::now();
         let mut f = 0.0;
+        let xu = self.unscaled_x(x);
         self.nlp.eval(
-            x,
+            &xu,
             Request {
                 objective: Some(&mut f),
                 constraints: Some(c),
@@ -227,8 +307,9 @@ impl<'a> Model<'a> {
             .zip(&self.con_scale)
             .map(|(l, s)| l * s)
             .collect();
+        let xu = self.unscaled_x(&p.x);
         self.nlp.eval(
-            &p.x,
+            &xu,
             Request {
                 gradient: Some(&mut p.g),
                 jacobian: Some(&mut p.jac),
@@ -236,6 +317,7 @@ impl<'a> Model<'a> {
                 ..Default::default()
             },
         )?;
+        self.scale_variables(&mut p.g, &mut p.jac, Some(&mut p.hess));
         self.evaluations += 1;
         for v in p.g.iter_mut() {
             *v *= self.obj_scale;

@@ -113,8 +113,11 @@ impl Solver {
                 "the starting point is not finite at entry {j}"
             )));
         }
-        let x0: Vec<f64> = (0..n)
-            .map(|j| start.x[j].clamp(model.x_lo[j], model.x_hi[j]))
+        let x0: Vec<f64> = model
+            .scaled_x(&start.x)
+            .iter()
+            .enumerate()
+            .map(|(j, v)| v.clamp(model.x_lo[j], model.x_hi[j]))
             .collect();
         if let Some(g) = settings.scaling_max_gradient {
             model.choose_scaling(&x0, g)?;
@@ -131,7 +134,7 @@ impl Solver {
             None => vec![0.0; m],
         };
         let mut z: Vec<f64> = match &start.z {
-            Some(v) if v.len() == n => v.iter().map(|x| x * s_f).collect(),
+            Some(v) if v.len() == n => (0..n).map(|j| v[j] * s_f * model.var_scale(j)).collect(),
             Some(v) => {
                 return Err(SqpError::InvalidProblem(format!(
                     "warm-start bound multipliers have {} entries for {n} variables",
@@ -350,8 +353,8 @@ impl Solver {
             lambda: (0..m)
                 .map(|i| lambda[i] * model.con_scale[i] / s_f)
                 .collect(),
-            z: z.iter().map(|v| v / s_f).collect(),
-            x: pt.x,
+            z: (0..n).map(|j| z[j] / (s_f * model.var_scale(j))).collect(),
+            x: model.unscaled_x(&pt.x).into_owned(),
             primal_infeasibility: meas.primal_unscaled,
             dual_infeasibility: meas.dual,
             complementarity: meas.complementarity,

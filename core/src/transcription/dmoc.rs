@@ -686,6 +686,21 @@ impl Nlp for Dmoc<'_> {
         self.layout.num_variables()
     }
 
+    /// A free step `h` in units of its nominal value `T / (N − 1)` (`T` the
+    /// spec's duration, the guess's): `h` is a hundredth of the coordinates
+    /// and controls, and its objective gradient `w_T (N − 1)` dominates the
+    /// rest, so unscaled it squeezed every other gradient under the
+    /// objective scaling. On sixteen time-free `rua`/`eua` instances the
+    /// default multistarts took 12.5 s instead of 20.5 s, with 14 starts at
+    /// the iteration limit instead of 24 (BENCHMARKS.md, "The free step in
+    /// its own units").
+    fn variable_scales(&self) -> Option<Vec<f64>> {
+        let hi = self.layout.h()?;
+        let mut s = vec![1.0; self.layout.num_variables()];
+        s[hi] = self.spec.duration / (self.spec.nodes - 1) as f64;
+        Some(s)
+    }
+
     fn num_constraints(&self) -> usize {
         self.layout.num_constraints()
     }

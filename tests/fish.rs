@@ -627,3 +627,60 @@ fn continuation_on_a_coarse_instance_is_the_plain_multistart() {
     );
     assert_eq!(plain.starts.len(), continued.starts.len());
 }
+
+/// A time-free `eua` strike (`robustness.py`'s `free` generator, seed 8,
+/// second instance, actuation `eua`): its shaped starts' best optimum costs
+/// 120623.42, the start from its fixed-duration optimum 118480.22.
+const TIME_FREE_EUA: &str = r#"
+[body]
+semi_axes = [3.529986959336271, 0.35335349220063955, 0.8222991588882871]
+[time]
+duration = 0.7248606827736316
+nodes = 40
+free = true
+time_weight = 1.0e5
+duration_bounds = [0.2, 1.5]
+[start]
+q = [0, 0, 0, 0.16082572016465135, -0.07255474749504656, -0.15450762908768004]
+qdot = [7.550140236191476, 0.9832047941421358, -1.8107339578933446, 0, 0, 0]
+[end]
+q = [-0.2789922283798947, -0.4911794630369868, 1.1521079290295813, -0.2584982605645755, 0.19130057160597225, -0.003871144015884731]
+[actuation]
+mode = "eua"
+"#;
+
+#[test]
+fn an_underactuated_time_free_strike_starts_from_its_fixed_duration_optimum_too() {
+    const SEEDED: &str = "fixed-duration optimum";
+    let inst = instance::parse(TIME_FREE_EUA, "time-free eua").unwrap();
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    let seeded = r
+        .starts
+        .iter()
+        .find(|s| s.name == SEEDED)
+        .expect("an underactuated time-free multistart has the seeded start");
+    let shaped = r
+        .starts
+        .iter()
+        .filter(|s| s.name != SEEDED && s.status == Status::Optimal)
+        .map(|s| s.objective)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "time-free eua: seeded {} {:.6}, best of the other starts {shaped:.6}, reported {:.6} in {:.2} s",
+        seeded.status, seeded.objective, r.best.objective, r.total_seconds
+    );
+    assert_eq!(seeded.status, Status::Optimal);
+    assert!(
+        seeded.objective < shaped * (1.0 - 1e-3),
+        "seeded {} against {shaped}",
+        seeded.objective
+    );
+    assert!(r.best.objective <= seeded.objective * (1.0 + 1e-9));
+    assert_eq!(r.best.status, Status::Optimal);
+    assert!(r.best.duration >= 0.2 && r.best.duration <= 1.5);
+    assert_meets_spec(&inst, &r);
+    // Fully actuated, the shaped starts converge: no seeding solve.
+    let full = inst.with_actuation(Actuation::FULL);
+    let rf = solve_from(&full, Starts::Multistart(solve::default_starts(&full)));
+    assert!(rf.starts.iter().all(|s| s.name != SEEDED));
+}

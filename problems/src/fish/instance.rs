@@ -127,6 +127,17 @@ impl FishInstance {
         i
     }
 
+    /// A time-free instance with its duration fixed at the guess's (the
+    /// full-terminal strike of the same data); other instances unchanged.
+    pub fn with_fixed_duration(&self) -> Self {
+        let mut i = self.clone();
+        if i.variant == Variant::TimeFree {
+            i.variant = Variant::Strike;
+            i.spec.free_time = None;
+        }
+        i
+    }
+
     /// The same instance with another actuation.
     pub fn with_actuation(&self, actuation: Actuation) -> Self {
         let mut i = self.clone();

@@ -9,7 +9,10 @@
 //! way, yawing, pitching, heaving, surging) — and keeps the best. For an
 //! underactuated mode the fully actuated optimum, with the missing controls
 //! set to zero, is one more start (a warm start that often lands on the
-//! branch the fully actuated fish takes).
+//! branch the fully actuated fish takes); for an underactuated time-free
+//! strike the optimum of the same strike with the guess's duration fixed is
+//! one more; for a head-only terminal, the best full-terminal optima over a
+//! grid of final orientations.
 //!
 //! On fine grids the multistart runs by continuation in `N`
 //! ([`Starts::Continuation`]): the starts are solved at [`COARSE_NODES`]
@@ -88,7 +91,10 @@ const REFINE_ITERATIONS: usize = 50;
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Starts {
-    /// The first `k` of [`STARTS`] (and, for an underactuated mode, the fully actuated optimum).
+    /// The first `k` of [`STARTS`] and the seeded starts of the variant (for
+    /// an underactuated mode the fully actuated optimum, for an underactuated
+    /// time-free strike the fixed-duration optimum, for a head-only terminal
+    /// the best full-terminal optima).
     Multistart(usize),
     /// [`Starts::Multistart`]`(k)` at [`COARSE_NODES`] nodes, then its best
     /// [`REFINED_OPTIMA`] distinct optima refined on grids twice as fine at a
@@ -309,6 +315,12 @@ pub fn trajectory_start(
 /// of roll and yaw from the start orientation.
 const ROLL_OFFSETS: [f64; 3] = [0.0, PI, -PI];
 const YAW_OFFSETS: [f64; 7] = [0.0, 0.8, -0.8, 1.6, -1.6, PI, -PI];
+/// Iteration limit of the fixed-duration solves behind a time-free strike's
+/// "fixed-duration optimum" start: on eight time-free `eua` instances their
+/// starts converged in 8–52 iterations but for a tail of 91–471 (the 91 the
+/// best of its instance); the limit cuts the tail's time.
+const FIXED_DURATION_ITERATIONS: usize = 100;
+
 /// How many of the best full-terminal optima seed the head-only solve.
 const TERMINAL_SEEDS: usize = 5;
 /// Iteration limit of the full-terminal solves behind the seeds. On 32
@@ -469,6 +481,33 @@ fn named_starts(
     }
     if multistart && inst.variant == Variant::HeadOnly {
         named.extend(terminal_orientation_starts(inst, nlp, settings)?);
+    }
+    // An underactuated time-free strike crawls along long valleys from the
+    // shaped guesses (an `eua` one: nine of eleven starts at the iteration
+    // limit); the strike of the guess's fixed duration converges in a few
+    // dozen iterations, and freeing the duration from its optimum finds a
+    // lower valley floor (BENCHMARKS.md, "Time-free starts from the
+    // fixed-duration optimum"). Fully actuated, every shaped start converges.
+    if let (Starts::Multistart(k) | Starts::Continuation(k), Variant::TimeFree) =
+        (starts, inst.variant)
+        && inst.actuation.mask != Actuation::FULL.mask
+        && let Ok(r) = solve(
+            &inst.with_fixed_duration(),
+            &Starts::Multistart(*k),
+            &Settings {
+                max_iterations: settings.max_iterations.min(FIXED_DURATION_ITERATIONS),
+                verbose: false,
+                ..settings.clone()
+            },
+        )
+    {
+        named.push(trajectory_start(
+            inst,
+            nlp,
+            "fixed-duration optimum",
+            &TrajectoryGuess::of(&r.best),
+            false,
+        )?);
     }
     Ok(named)
 }

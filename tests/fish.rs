@@ -684,3 +684,38 @@ fn an_underactuated_time_free_strike_starts_from_its_fixed_duration_optimum_too(
     let rf = solve_from(&full, Starts::Multistart(solve::default_starts(&full)));
     assert!(rf.starts.iter().all(|s| s.name != SEEDED));
 }
+
+/// The reference instance with a distant target, `q_F = (20, 10, −5, 1, 0.5,
+/// 2)`: long Newton steps through curved constraints.
+fn distant() -> FishInstance {
+    let text = REFERENCE_INSTANCE.replace(
+        "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]",
+        "q = [20.0, 10.0, -5.0, 1.0, 0.5, 2.0]",
+    );
+    assert_ne!(text, REFERENCE_INSTANCE, "the reference's end line moved");
+    instance::parse(&text, "distant").unwrap()
+}
+
+#[test]
+fn a_strike_to_a_distant_target_finds_its_cheap_branch() {
+    // Backtracking only along the straight line, the yawing start that
+    // finds the cheap branch (292720.97) crept to the iteration limit and
+    // the default reported 531154.26 — 81 % costlier. Backtracking along the
+    // corrected arc `x + α d + α² d̂` as well, it converges.
+    let inst = distant();
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    eprintln!(
+        "distant target: cost {:.6} from {} ({} of {} starts) in {:.2} s",
+        r.best.cost,
+        r.best_start,
+        r.reached_best,
+        r.starts.len(),
+        r.total_seconds
+    );
+    assert!(
+        r.best.cost <= 292720.97 * (1.0 + 1e-6),
+        "cost {}",
+        r.best.cost
+    );
+    assert_meets_spec(&inst, &r);
+}

@@ -10,7 +10,10 @@
 //! A full step rejected because the constraints' curvature spoils it (the
 //! Maratos effect) is corrected by `d̂` solving `J d̂ = −c(x + d)` on the
 //! working set with the step's KKT factorization, and `x + d + d̂` is tried
-//! before backtracking.
+//! before backtracking; if it fails too, each backtracking step from
+//! `α = 1/8` down tries the arc `x + α d + α² d̂` after the straight line
+//! (the quadratic part of the violation at `α` is `α²` times that at the
+//! full step).
 
 use super::model::{Model, Point};
 

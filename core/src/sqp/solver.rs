@@ -445,8 +445,14 @@ fn line_search_step(
             x[j] = x[j].clamp(model.x_lo[j], model.x_hi[j]);
         }
     };
+    // After a rejected correction of the full step: the arc `x + α d + α² d̂`
+    // (see below).
+    let mut arc: Option<Vec<f64>> = None;
+    let mut x_trial = vec![0.0; n];
     while alpha >= settings.min_step {
-        let mut x_trial: Vec<f64> = (0..n).map(|j| pt.x[j] + alpha * step.d[j]).collect();
+        for j in 0..n {
+            x_trial[j] = pt.x[j] + alpha * step.d[j];
+        }
         project(model, &mut x_trial);
         if let Ok(f) = model.eval_fc(&x_trial, &mut c_trial) {
             let theta_trial = model.violation(&c_trial).0;
@@ -460,17 +466,46 @@ fn line_search_step(
             if alpha == 1.0
                 && step.kind == StepKind::Kkt
                 && theta_trial > SOC_FRACTION * current.theta
-                && let Some(acc) = second_order_correction(
-                    model, pt, step, kkt, &x_trial, &c_trial, nu, current, dd, settings,
-                )
+                && let Some(dc) = correction(model, pt, step, kkt, &c_trial, settings)
             {
-                return Some(acc);
+                if let Some(acc) = corrected(model, &x_trial, &dc, nu, current, dd, settings) {
+                    return Some(acc);
+                }
+                // Backtrack along the arc too: `d̂` removes the quadratic
+                // part `c(x + d) − c − J d` of the violation, which at `α` is
+                // `α²` times it. Along the straight line alone a long Newton
+                // step through a curved valley (a time-free `eua` strike:
+                // `‖d‖∞ = 87`, `θ(α) ≈ 6.9 α²`) was cut to `α = 1/256` at
+                // every iteration.
+                arc = Some(dc);
+            }
+        }
+        if let Some(dc) = &arc
+            && alpha <= ARC_FROM
+        {
+            let mut x_arc: Vec<f64> = (0..n)
+                .map(|j| pt.x[j] + alpha * step.d[j] + alpha * alpha * dc[j])
+                .collect();
+            project(model, &mut x_arc);
+            let mut c_arc = vec![0.0; m];
+            if let Ok(f) = model.eval_fc(&x_arc, &mut c_arc) {
+                let phi = current.at(f, model.violation(&c_arc).0).value(nu);
+                if armijo(phi, phi0, settings.armijo, alpha, dd) {
+                    return Some((alpha, x_arc, f, c_arc, true));
+                }
             }
         }
         alpha *= 0.5;
     }
     None
 }
+
+/// The longest step at which backtracking also tries the corrected arc: once
+/// the straight line has been cut three times. From every `α < 1` the arc
+/// changed the path of steps the straight line takes at `α = 1/4`, and one
+/// wild `eua` start (`δ_w` up to 1e7, the penalty to 1e13, both ways) then
+/// ended in a failed QP instead of recovering.
+const ARC_FROM: f64 = 0.125;
 
 /// How often one iteration is retried with a raised `δ_w` floor after its
 /// line search failed, and how: the floor grows `RETRY_GROWTH`-fold, to at
@@ -507,19 +542,16 @@ fn next_floor(floor: f64, alpha: f64, settings: &Settings) -> f64 {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn second_order_correction(
+/// The second-order correction `d̂` of a full step: `J_W d̂ = −(c(x + d) −
+/// target)` on the step's working set, solved with the step's KKT matrix.
+fn correction(
     model: &mut Model,
     pt: &Point,
     step: &step::Step,
     kkt: &mut Kkt,
-    x_trial: &[f64],
     c_trial: &[f64],
-    nu: f64,
-    current: Merit,
-    dd: f64,
     settings: &Settings,
-) -> Option<Accepted> {
+) -> Option<Vec<f64>> {
     let (n, m) = (model.n, model.m);
     let ws = &step.working_set;
     let mut rhs = vec![0.0; n + m];
@@ -541,7 +573,22 @@ fn second_order_correction(
         }
     }
     kkt.solve(&mut rhs, 1);
-    let mut x_soc: Vec<f64> = (0..n).map(|j| x_trial[j] + rhs[j]).collect();
+    rhs.truncate(n);
+    rhs.iter().all(|v| v.is_finite()).then_some(rhs)
+}
+
+/// The corrected full step `x + d + d̂`, if it keeps the bounds and passes the Armijo test.
+fn corrected(
+    model: &mut Model,
+    x_trial: &[f64],
+    dc: &[f64],
+    nu: f64,
+    current: Merit,
+    dd: f64,
+    settings: &Settings,
+) -> Option<Accepted> {
+    let (n, m) = (model.n, model.m);
+    let mut x_soc: Vec<f64> = (0..n).map(|j| x_trial[j] + dc[j]).collect();
     for j in 0..n {
         let tol = 1e-12 * (1.0 + x_soc[j].abs());
         if x_soc[j] < model.x_lo[j] - tol || x_soc[j] > model.x_hi[j] + tol {

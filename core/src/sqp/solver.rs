@@ -424,7 +424,8 @@ const SOC_FRACTION: f64 = 0.5;
 
 type Accepted = (f64, Vec<f64>, f64, Vec<f64>, bool);
 
-/// Backtracking on the merit function, with one second-order correction of the full step.
+/// Backtracking on the merit function, with one second-order correction of
+/// the full step and, after a rejected one, the corrected arc from `α = 1/8`.
 #[allow(clippy::too_many_arguments)]
 fn line_search_step(
     model: &mut Model,

@@ -546,8 +546,9 @@ fn set_activity(ws: &mut WorkingSet, m: Member, a: Activity) {
 /// step itself the member with the most wrongly signed multiplier leaves
 /// it (a bound whose release opens negative curvature of the model is left
 /// along that direction to the bound that stops it, see
-/// [`descent_direction`]). Ends when no member blocks and every multiplier has the right sign —
-/// the QP's solution with the regularized Hessian each factorization chose.
+/// [`negative_curvature_direction`]). Ends when no member blocks and every
+/// multiplier has the right sign — the QP's solution with the regularized
+/// Hessian each factorization chose.
 /// `first` is the working-set step on `ws` if already computed. `None` if a
 /// working set is inconsistent, a factorization fails, or the set does not
 /// settle within `MAX_CHANGES` changes.
@@ -600,9 +601,14 @@ fn active_set_step(
             }
             if let Some(m) = most_wrongly_signed(model, &trial, &step.lambda, &step.z) {
                 let curve = match m {
-                    Member::Var(i) => {
-                        descent_direction(model, &trial, i, kkt, border.as_mut(), step.reg.delta_w)
-                    }
+                    Member::Var(i) => negative_curvature_direction(
+                        model,
+                        &trial,
+                        i,
+                        kkt,
+                        border.as_mut(),
+                        step.reg.delta_w,
+                    ),
                     Member::Con(_) => None,
                 };
                 set_activity(&mut trial, m, Activity::Inactive);
@@ -649,7 +655,7 @@ const NEGATIVE_CURVATURE_REACH: f64 = 1e3;
 /// `pᵀ(H + δ_w I)p = p_i (K_ii p_i + Σ_j K_ji [p; μ]_j)` over the unpinned
 /// column of `i`. `None` unless it is negative: the set without `i` then has
 /// the wrong inertia at this `δ_w`.
-fn descent_direction(
+fn negative_curvature_direction(
     model: &Model,
     ws: &WorkingSet,
     i: usize,

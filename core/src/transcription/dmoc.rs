@@ -691,7 +691,7 @@ impl Nlp for Dmoc<'_> {
     /// and controls, and its objective gradient `w_T (N − 1)` dominates the
     /// rest, so unscaled it squeezed every other gradient under the
     /// objective scaling. On sixteen time-free `rua`/`eua` instances the
-    /// default multistarts took 12.5 s instead of 20.5 s, with 14 starts at
+    /// default multistarts took 13.6 s instead of 20.5 s, with 14 starts at
     /// the iteration limit instead of 24 (BENCHMARKS.md, "The free step in
     /// its own units").
     fn variable_scales(&self) -> Option<Vec<f64>> {

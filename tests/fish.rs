@@ -719,3 +719,113 @@ fn a_strike_to_a_distant_target_finds_its_cheap_branch() {
     );
     assert_meets_spec(&inst, &r);
 }
+
+/// A random `eua` instance (`problems/benches/robustness.py`'s generator,
+/// seed 66, instance 1) whose cheapest optimum known, 222213.24, no shaped
+/// start reaches: their best is 237302.07 (6.8 % costlier).
+const EUA_BEYOND_SHAPES: &str = r#"
+[body]
+semi_axes = [4.592268877158514, 0.39158898985195145, 0.8514744908310408]
+[time]
+duration = 0.5455555374532132
+nodes = 40
+[start]
+q = [0, 0, 0, 0.011339986658988804, 0.20573497288255987, 0.19193812053110632]
+qdot = [8.222330377571858, 0.7608272136669372, 0.12993809296569436, 0, 0, 0]
+[end]
+q = [0.1834992677579681, 1.9087358598463524, 0.013712906626201948, -0.2904954480656601, -0.017031461374027557, -0.30981926678056093]
+[actuation]
+mode = "eua"
+"#;
+
+#[test]
+fn an_eua_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
+    let inst = instance::parse(EUA_BEYOND_SHAPES, "eua").unwrap();
+    let shaped = solve_from(&inst, Starts::Multistart(solve::STARTS.len()));
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    eprintln!(
+        "eua beyond the shapes: shaped {:.6}, default {:.6} from {} ({} of {} starts) in {:.2} s",
+        shaped.best.cost,
+        r.best.cost,
+        r.best_start,
+        r.reached_best,
+        r.starts.len(),
+        r.total_seconds
+    );
+    assert!(
+        shaped.starts.iter().all(|s| !s.name.starts_with("random-")),
+        "the shaped multistart has no random start"
+    );
+    assert!(r.best_start.starts_with("random-"), "{}", r.best_start);
+    assert!(
+        r.best.cost < 0.95 * shaped.best.cost,
+        "default {} vs shaped {}",
+        r.best.cost,
+        shaped.best.cost
+    );
+    assert!(
+        (r.best.cost - 222213.244139).abs() < 1e-3,
+        "cost {}",
+        r.best.cost
+    );
+    assert_meets_spec(&inst, &r);
+    for u in &r.best.u {
+        assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
+    }
+}
+
+#[test]
+fn random_starts_follow_the_shaped_ones_and_are_the_same_on_every_run() {
+    use dmoc::transcription::Dmoc;
+    let inst = reference();
+    let sys = solve::build_system(&inst).unwrap();
+    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    let linear = nlp.guess(Guess::Linear, None);
+    let x_of = |i: usize| match solve::random_start(&inst, &nlp, i).start {
+        dmoc::ocp::StartPoint::Point(s) => s.x,
+        other => panic!("a random start is a point, not {other:?}"),
+    };
+    let (a, b) = (x_of(0), x_of(1));
+    assert_eq!(a, x_of(0), "seeded: the same start every time");
+    assert_ne!(a, b, "different seeds, different starts");
+    let l = nlp.layout();
+    let last = l.nodes - 1;
+    let mut moved = [0.0f64; 6];
+    for node in 0..l.nodes {
+        for (c, (&xa, &x0)) in a[l.q(node)].iter().zip(&linear[l.q(node)]).enumerate() {
+            moved[c] = moved[c].max((xa - x0).abs());
+            // The pitch bound holds; the amplitudes are those documented.
+            let unit = if c < 3 { inst.body.semi_axes[0] } else { 1.0 };
+            assert!((xa - x0).abs() <= 1.5 * solve::RANDOM_AMPLITUDES[c] * unit + 1e-12);
+        }
+        assert!(a[l.q(node)][4].abs() <= 84f64.to_radians() + 1e-12);
+    }
+    assert!(
+        moved.iter().all(|&m| m > 1e-3),
+        "every coordinate perturbed: {moved:?}"
+    );
+    // Both ends are the straight line's: the boundary conditions hold.
+    for node in [0, last] {
+        for (xa, x0) in a[l.q(node)].iter().zip(&linear[l.q(node)]) {
+            assert!((xa - x0).abs() < 1e-12);
+        }
+    }
+    // In a multistart: the ten shaped starts, then random-1, random-2, ...
+    let k = solve::STARTS.len() + 3;
+    let r1 = solve_from(&inst, Starts::Multistart(k));
+    let r2 = solve_from(&inst, Starts::Multistart(k));
+    let names: Vec<&str> = r1.starts.iter().map(|s| s.name.as_str()).collect();
+    let shaped: Vec<&str> = solve::STARTS.iter().map(|s| s.0).collect();
+    assert_eq!(&names[..shaped.len()], &shaped[..]);
+    assert_eq!(
+        &names[shaped.len()..],
+        &["random-1", "random-2", "random-3"]
+    );
+    for (s1, s2) in r1.starts.iter().zip(&r2.starts) {
+        assert_eq!(
+            (s1.status, s1.objective, s1.iterations),
+            (s2.status, s2.objective, s2.iterations)
+        );
+    }
+    assert!(r1.best.cost <= BEST_KNOWN + 0.01);
+}

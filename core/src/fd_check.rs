@@ -13,28 +13,8 @@ use crate::discrete_lagrangian::StageJet;
 use crate::jet::{Order, ScalarJet, VectorJet};
 use crate::system::System;
 
-/// A small deterministic generator of test points (xorshift64*).
-#[derive(Clone, Debug)]
-pub struct TestPoints(u64);
-
-impl TestPoints {
-    /// A generator with the given seed.
-    pub fn new(seed: u64) -> Self {
-        TestPoints(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    /// A number uniform in `[lo, hi)`.
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let r = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-        lo + (hi - lo) * (r as f64 / (1u64 << 53) as f64)
-    }
-    /// A vector of `n` numbers uniform in `[lo, hi)`.
-    pub fn vector(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(lo, hi)).collect()
-    }
-}
+/// A small deterministic generator of test points (see [`crate::random`]).
+pub type TestPoints = crate::random::Xorshift;
 
 /// One disagreement between an exact derivative and its finite-difference estimate.
 #[derive(Clone, Debug, PartialEq)]

@@ -21,6 +21,7 @@ pub mod multistart;
 pub mod nlp;
 pub mod ocp;
 pub mod plot;
+pub mod random;
 pub mod rotation;
 pub mod scalar;
 pub mod sqp;

@@ -3,11 +3,12 @@
 
 Draws random fish instances of every kind (full terminal with each actuation
 mode, fixed end velocity, head-only terminal, time-free), solves each with the
-default multistart and with all ten shaped starts (`--multistart 10`), and
-reports per instance both statuses, both costs, how many starts reached the
-best, and the time. An instance is flagged `MISSED` when ten starts found a
-cheaper optimum than the default, `NOT-OPTIMAL` when the default ended without
-an optimum. Writes a CSV next to the table.
+default multistart and with a wider one (`--multistart K`, default 40: the ten
+shaped starts and K - 10 seeded random ones), and reports per instance both
+statuses, both costs, how many starts reached the best, and the time. An
+instance is flagged `MISSED` when the wide multistart found a cheaper optimum
+than the default, `NOT-OPTIMAL` when the default ended without an optimum.
+Writes a CSV next to the table.
 
     cargo build --release
     problems/benches/robustness.py --seed 1 --count 4 --out robustness.csv
@@ -75,6 +76,8 @@ def main():
     ap.add_argument("--kinds", default=",".join(KINDS))
     ap.add_argument("--binary", default=os.path.join(os.path.dirname(__file__),
                                                      "../../target/release/dmoc"))
+    ap.add_argument("--wide", type=int, default=40,
+                    help="starts of the wide multistart (10 shaped, the rest random)")
     ap.add_argument("--out", default="robustness.csv")
     a = ap.parse_args()
     kinds = a.kinds.split(",")
@@ -86,7 +89,8 @@ def main():
     rng = random.Random(a.seed)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        print(f"{'instance':>12} {'default':>34} {'ten starts':>34}  flag", flush=True)
+        wide = f"{a.wide} starts"
+        print(f"{'instance':>12} {'default':>34} {wide:>34}  flag", flush=True)
         for i in range(a.count):
             for kind in kinds:
                 text = instance(rng, kind)
@@ -94,7 +98,7 @@ def main():
                 with open(path, "w") as f:
                     f.write(text)
                 d = solve(a.binary, path, [])
-                t = solve(a.binary, path, ["--multistart", "10"])
+                t = solve(a.binary, path, ["--multistart", str(a.wide)])
                 flag = ""
                 if d[0] != "optimal":
                     flag = "NOT-OPTIMAL"
@@ -106,8 +110,8 @@ def main():
                 rows.append(dict(instance=name, kind=kind, default_status=d[0],
                                  default_objective=d[1], default_reached=d[2],
                                  default_starts=d[3], default_seconds=round(d[4], 3),
-                                 ten_status=t[0], ten_objective=t[1], ten_reached=t[2],
-                                 ten_starts=t[3], ten_seconds=round(t[4], 3), flag=flag,
+                                 wide_status=t[0], wide_objective=t[1], wide_reached=t[2],
+                                 wide_starts=t[3], wide_seconds=round(t[4], 3), flag=flag,
                                  toml=text))
     with open(a.out, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

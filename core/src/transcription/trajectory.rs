@@ -76,6 +76,19 @@ impl Dmoc<'_> {
         x
     }
 
+    /// Adds `a sin(kπ t/T)` to coordinate `i` at every node of `x`: a smooth
+    /// bump of `k` half-waves that vanishes at both ends, so the guess keeps
+    /// its boundary values (project onto the bounds afterwards with [`Dmoc::clamp`]).
+    pub fn add_sine(&self, x: &mut [f64], i: usize, k: usize, a: f64) {
+        let l = self.layout();
+        let t_f = self.spec().duration;
+        let h = t_f / (l.nodes - 1) as f64;
+        for node in 0..l.nodes {
+            let t = node as f64 * h;
+            x[l.q(node).start + i] += a * (k as f64 * std::f64::consts::PI * t / t_f).sin();
+        }
+    }
+
     /// Projects `x` onto the variable bounds (fixed variables take their values).
     pub fn clamp(&self, x: &mut [f64]) {
         let b = crate::nlp::Nlp::bounds(self);

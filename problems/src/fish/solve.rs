@@ -25,6 +25,7 @@ use std::f64::consts::PI;
 use dmoc_core::Real;
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
+use dmoc_core::random::Xorshift;
 use dmoc_core::rotation::euler_xyz;
 use dmoc_core::sqp::{Settings, Start, Status};
 use dmoc_core::system::{Problem, ProblemError, System};
@@ -63,15 +64,42 @@ pub const DEFAULT_STARTS: usize = 6;
 /// start, which converges in 12–25 iterations.
 pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 
-/// The default number of shaped starts for the instance: every shaped start
-/// for an underactuated mode and for a head-only terminal (on a random
-/// head-only instance, `robustness.py --seed 2 --count 1 --kinds nose`, the
-/// first six missed an optimum 15 % cheaper that a yawing start reaches).
+/// The default without a surge force (`F1 = 0`: `eua`, or a mask without
+/// `F1`): every shaped start and five [`random_start`]s. Such a fish must
+/// turn its sway and heave forces forward, and its cheapest strikes roll or
+/// yaw far from every shaped guess: on 33 random `eua` instances the ten
+/// shaped starts missed the best optimum known (of up to 40 starts) on 9,
+/// by up to 6.8 %, with the five random starts on 3, by up to 1.9 %, for
+/// 0.31 → 0.47 s of wall time; on 14 random `rua`
+/// instances (surge actuated) random starts found nothing cheaper, at twice
+/// the time (BENCHMARKS.md, "Random starts"). Not for a time-free strike:
+/// on 8 time-free `eua` instances they (in its multistart and in that of its
+/// fixed-duration seed) found optima 0.25 % and 0.5 % cheaper on 2 for
+/// 1.9 × the time.
+pub const SURGELESS_STARTS: usize = STARTS.len() + 5;
+
+/// The default for a fully actuated head-only terminal: every shaped start
+/// (on a random head-only instance, `robustness.py --seed 2 --count 1 --kinds
+/// nose`, the first six missed an optimum 15 % cheaper that a yawing start
+/// reaches). Five random starts more found a cheaper optimum on 1 of 12
+/// random instances for +50 % time (BENCHMARKS.md, "Random starts"): not by
+/// default; `--multistart 30` searches wider.
+pub const HEAD_ONLY_STARTS: usize = STARTS.len();
+
+/// The default number of starts for the instance: [`DEFAULT_STARTS`] fully
+/// actuated, [`SURGELESS_STARTS`] without a surge force (fixed duration),
+/// else [`UNDERACTUATED_STARTS`] underactuated and [`HEAD_ONLY_STARTS`] for
+/// a head-only terminal.
 pub fn default_starts(inst: &FishInstance) -> usize {
-    if inst.actuation.mask == Actuation::FULL.mask && inst.variant != Variant::HeadOnly {
-        DEFAULT_STARTS
-    } else {
+    let mask = inst.actuation.mask;
+    if !mask[0] && inst.variant != Variant::TimeFree {
+        SURGELESS_STARTS
+    } else if mask != Actuation::FULL.mask {
         UNDERACTUATED_STARTS
+    } else if inst.variant == Variant::HeadOnly {
+        HEAD_ONLY_STARTS
+    } else {
+        DEFAULT_STARTS
     }
 }
 
@@ -91,7 +119,8 @@ const REFINE_ITERATIONS: usize = 50;
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Starts {
-    /// The first `k` of [`STARTS`] and the seeded starts of the variant (for
+    /// The first `k` of [`STARTS`] (beyond them, `k − 10` [`random_start`]s)
+    /// and the seeded starts of the variant (for
     /// an underactuated mode the fully actuated optimum, for an underactuated
     /// time-free strike the fixed-duration optimum, for a head-only terminal
     /// the best full-terminal optima).
@@ -228,13 +257,7 @@ fn shaped_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
     let end = guess_end(inst);
     let mut x = nlp.guess(shape, Some(&end));
     if let Some((c, a)) = bump {
-        let l = nlp.layout();
-        let t_f = inst.spec.duration;
-        let h = t_f / (l.nodes - 1) as f64;
-        for node in 0..l.nodes {
-            let t = node as f64 * h;
-            x[l.q(node).start + c] += a * (PI * t / t_f).sin();
-        }
+        nlp.add_sine(&mut x, c, 1, a);
         nlp.clamp(&mut x);
     }
     NamedStart {
@@ -242,6 +265,51 @@ fn shaped_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
         start: StartPoint::Point(Start::cold(x)),
     }
 }
+
+/// Start `k` of a multistart: the shaped starts ([`STARTS`]) first, then
+/// seeded random ones ([`random_start`]).
+fn numbered_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
+    if k < STARTS.len() {
+        shaped_start(inst, nlp, k)
+    } else {
+        random_start(inst, nlp, k - STARTS.len())
+    }
+}
+
+/// The largest amplitudes of a random start's terms, per coordinate: the
+/// half-sine `a sin(πt/T)` has `|a|` up to this, the full sine
+/// `b sin(2πt/T)` up to half of it. Positions in units of the semi-axis
+/// `l1`, angles in rad. The pitch gets half the roll's and yaw's: with
+/// `±1.5` rad, starts that hug the `±84°` bound ended `numerical_error` in
+/// 11 % of 600 trials (BENCHMARKS.md, "Random starts").
+pub const RANDOM_AMPLITUDES: [f64; 6] = [0.5, 0.5, 0.5, 1.5, 0.75, 1.5];
+
+/// Random start `i` (from 0): the straight line plus, on every coordinate, a
+/// half-sine and a full-sine bump of amplitudes drawn uniformly within
+/// [`RANDOM_AMPLITUDES`], from a generator seeded with `i` — the same start
+/// on every run. Underactuated and head-only strikes have optima that no
+/// shaped start reaches (BENCHMARKS.md, "Random starts"): asking for more
+/// starts than there are shaped ones searches with these.
+pub fn random_start(inst: &FishInstance, nlp: &Dmoc<'_>, i: usize) -> NamedStart {
+    let mut rng = Xorshift::new(RANDOM_SEED + i as u64);
+    let mut x = nlp.guess(Guess::Linear, Some(&guess_end(inst)));
+    let l1 = inst.body.semi_axes[0];
+    for (c, &amp) in RANDOM_AMPLITUDES.iter().enumerate() {
+        let unit = if c < 3 { l1 } else { 1.0 };
+        let a = rng.uniform(-amp, amp) * unit;
+        let b = rng.uniform(-0.5 * amp, 0.5 * amp) * unit;
+        nlp.add_sine(&mut x, c, 1, a);
+        nlp.add_sine(&mut x, c, 2, b);
+    }
+    nlp.clamp(&mut x);
+    NamedStart {
+        name: format!("random-{}", i + 1),
+        start: StartPoint::Point(Start::cold(x)),
+    }
+}
+
+/// The seed of random start 0 (start `i` is seeded with `RANDOM_SEED + i`).
+const RANDOM_SEED: u64 = 0x5EED;
 
 /// A start from a trajectory, linearly resampled in normalized time to the instance's nodes.
 pub fn trajectory_start(
@@ -461,8 +529,8 @@ fn named_starts(
                 .expect("plain shapes are listed");
             vec![shaped_start(inst, nlp, k)]
         }
-        Starts::Multistart(k) | Starts::Continuation(k) => (0..(*k).clamp(1, STARTS.len()))
-            .map(|i| shaped_start(inst, nlp, i))
+        Starts::Multistart(k) | Starts::Continuation(k) => (0..(*k).max(1))
+            .map(|i| numbered_start(inst, nlp, i))
             .collect(),
         Starts::Trajectory(g) => vec![trajectory_start(inst, nlp, "file", g, false)?],
     };

@@ -829,3 +829,59 @@ fn random_starts_follow_the_shaped_ones_and_are_the_same_on_every_run() {
     }
     assert!(r1.best.cost <= BEST_KNOWN + 0.01);
 }
+
+/// A random head-only instance (`robustness.py`'s generator, seed 11,
+/// instance 3): its default reports 13026.92, `--multistart 40` finds
+/// 6360.06 (from `random-15`), and `random-9` stalls.
+const STALLING_HEAD_ONLY: &str = r#"
+[body]
+semi_axes = [4.93706357497972, 0.4694619546605609, 0.7001634811166711]
+[time]
+duration = 0.7790202584968795
+nodes = 40
+[start]
+q = [0, 0, 0, -0.11611303410815554, 0.24616315686250884, -0.012005089594533447]
+qdot = [11.882153647045753, -0.2051512238414377, -1.7808849684989063, 0, 0, 0]
+[end]
+nose = [4.713793048383865, 1.1140434347066033, 0.17443896712535678]
+[actuation]
+mode = "full"
+"#;
+
+#[test]
+fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limit() {
+    use dmoc::transcription::Dmoc;
+    // From `random-9`, the multipliers blow up (dual infeasibility 8e15,
+    // penalty 1e13) and the line search accepts only α = 7e-9: before the
+    // stall test, 450 such iterations (a QP each, 13 s) to the limit of 500.
+    let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
+    let sys = solve::build_system(&inst).unwrap();
+    let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    let x = match solve::random_start(&inst, &nlp, 8).start {
+        dmoc::ocp::StartPoint::Point(s) => s.x,
+        other => panic!("a random start is a point, not {other:?}"),
+    };
+    let r = dmoc::sqp::solve(&mut nlp, &dmoc::sqp::Start::cold(x), &Settings::default()).unwrap();
+    eprintln!(
+        "random-9: {} after {} iterations: {}",
+        r.status, r.iterations, r.message
+    );
+    assert_eq!(r.status, Status::NumericalError, "{}", r.message);
+    assert!(r.message.contains("stalled"), "{}", r.message);
+    assert!(r.iterations < 100, "{} iterations", r.iterations);
+    // The last ten steps (the log ends with them): cut to α ≤ 1e-3, moving nothing.
+    let x_size = r.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+    let steps = &r.log[r.log.len() - 10..];
+    for s in steps {
+        let moved = s.step_length * s.step_norm;
+        assert!(s.step_length <= 1e-3, "α = {}", s.step_length);
+        assert!(
+            moved <= 1.01e-9 * x_size,
+            "moved {moved} of ‖x‖∞ = {x_size}"
+        );
+    }
+    // Its objective did not change over them: nothing was lost by stopping.
+    let f: Vec<f64> = steps.iter().map(|s| s.objective).collect();
+    let spread = f.iter().fold(0.0f64, |a, v| a.max((v - f[0]).abs()));
+    assert!(spread <= 1e-9 * f[0].abs(), "objective spread {spread}");
+}

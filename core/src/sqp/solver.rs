@@ -169,6 +169,7 @@ impl Solver {
         let mut step_seconds = 0.0;
         let mut floor = 0.0;
         let mut retries = 0;
+        let mut stalled = 0;
         let noise = violation_noise(&model, settings.constraint_tol);
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
@@ -338,6 +339,21 @@ impl Solver {
                 );
             }
             iteration += 1;
+            let moved = alpha * last.step_norm;
+            stalled = if alpha <= STALL_ALPHA && moved <= STALL_STEP * x_size {
+                stalled + 1
+            } else {
+                0
+            };
+            if stalled >= STALL_ITERATIONS {
+                break (
+                    Status::NumericalError,
+                    format!(
+                        "stalled: {stalled} steps in a row cut to α ≤ {STALL_ALPHA:.0e} moved x by at most {STALL_STEP:.0e} of its size (last ‖d‖∞ = {:.3e} at α = {alpha:.2e}; KKT error {:.3e}, penalty {nu:.1e})",
+                        last.step_norm, meas.error
+                    ),
+                );
+            }
         };
         let meas = measure(&model, &pt, &lambda, &z);
         if settings.verbose {
@@ -507,6 +523,19 @@ fn line_search_step(
 /// wild `eua` start (`δ_w` up to 1e7, the penalty to 1e13, both ways) then
 /// ended in a failed QP instead of recovering.
 const ARC_FROM: f64 = 0.125;
+
+/// A solve stops as stalled (`NumericalError`) after `STALL_ITERATIONS`
+/// accepted steps in a row cut by the line search to `α ≤ STALL_ALPHA` that
+/// each move `x` by at most `STALL_STEP · max(1, ‖x‖∞)` (scaled). Such steps
+/// change nothing a tolerance can see: a wild head-only start whose
+/// multipliers had blown up (dual infeasibility 8e15, penalty 1e13) took
+/// 450 of them, at `α = 7e-9` and a QP each, until the iteration limit —
+/// 13 s for nothing. Full steps that are tiny do not count: after a huge
+/// `δ_w` (1e19 on an `rua` start) the steps grow threefold an iteration as
+/// it decays, and the solve recovers.
+const STALL_ITERATIONS: usize = 10;
+const STALL_STEP: f64 = 1e-9;
+const STALL_ALPHA: f64 = 1e-3;
 
 /// How often one iteration is retried with a raised `δ_w` floor after its
 /// line search failed, and how: the floor grows `RETRY_GROWTH`-fold, to at

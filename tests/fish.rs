@@ -885,3 +885,34 @@ fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limi
     let spread = f.iter().fold(0.0f64, |a, v| a.max((v - f[0]).abs()));
     assert!(spread <= 1e-9 * f[0].abs(), "objective spread {spread}");
 }
+
+#[test]
+fn a_head_only_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
+    let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
+    let shaped = solve_from(&inst, Starts::Multistart(solve::STARTS.len()));
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    eprintln!(
+        "head-only beyond the shapes: shaped {:.6}, default {:.6} from {} ({} of {} starts) in {:.2} s",
+        shaped.best.cost,
+        r.best.cost,
+        r.best_start,
+        r.reached_best,
+        r.starts.len(),
+        r.total_seconds
+    );
+    assert!(r.best_start.starts_with("random-"), "{}", r.best_start);
+    // 9903.92 against 13026.92: the shaped starts and the full-terminal
+    // seeds miss a strike a quarter cheaper.
+    assert!(
+        r.best.cost < 0.8 * shaped.best.cost,
+        "default {} vs shaped {}",
+        r.best.cost,
+        shaped.best.cost
+    );
+    assert!(
+        (r.best.cost - 9903.916380).abs() < 1e-3,
+        "cost {}",
+        r.best.cost
+    );
+    assert_meets_spec(&inst, &r);
+}

@@ -64,40 +64,33 @@ pub const DEFAULT_STARTS: usize = 6;
 /// start, which converges in 12–25 iterations.
 pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 
-/// The default without a surge force (`F1 = 0`: `eua`, or a mask without
-/// `F1`): every shaped start and five [`random_start`]s. Such a fish must
-/// turn its sway and heave forces forward, and its cheapest strikes roll or
-/// yaw far from every shaped guess: on 33 random `eua` instances the ten
-/// shaped starts missed the best optimum known (of up to 40 starts) on 9,
-/// by up to 6.8 %, with the five random starts on 3, by up to 1.9 %, for
-/// 0.31 → 0.47 s of wall time; on 14 random `rua`
-/// instances (surge actuated) random starts found nothing cheaper, at twice
-/// the time (BENCHMARKS.md, "Random starts"). Not for a time-free strike:
-/// on 8 time-free `eua` instances they (in its multistart and in that of its
-/// fixed-duration seed) found optima 0.25 % and 0.5 % cheaper on 2 for
-/// 1.9 × the time.
-pub const SURGELESS_STARTS: usize = STARTS.len() + 5;
+/// The default for the rugged kinds — no surge force (`F1 = 0`: `eua`, or
+/// a mask without `F1`) at fixed duration, or a head-only terminal: every
+/// shaped start and five [`random_start`]s.
+///
+/// A fish without a surge force must turn its sway and heave forces
+/// forward, and its cheapest strikes roll or yaw far from every shaped
+/// guess: on 33 random `eua` instances the ten shaped starts missed the
+/// best optimum known (of up to 40 starts) on 9, by up to 6.8 %, with the
+/// five random starts on 3, by up to 1.9 %, for 0.31 → 0.47 s of wall time.
+/// On 44 random head-only instances they found a cheaper optimum on 2 (by
+/// 24 % and 8.7 %) for 1.23 × the time. On 14 random `rua` instances
+/// (surge actuated) random starts found nothing cheaper, at twice the time;
+/// on 8 time-free `eua` instances (in the multistart and in that of its
+/// fixed-duration seed) optima 0.25 % and 0.5 % cheaper on 2 for 1.9 × the
+/// time: neither gets them (BENCHMARKS.md, "Random starts").
+pub const WIDE_STARTS: usize = STARTS.len() + 5;
 
-/// The default for a fully actuated head-only terminal: every shaped start
-/// (on a random head-only instance, `robustness.py --seed 2 --count 1 --kinds
-/// nose`, the first six missed an optimum 15 % cheaper that a yawing start
-/// reaches). Five random starts more found a cheaper optimum on 1 of 12
-/// random instances for +50 % time (BENCHMARKS.md, "Random starts"): not by
-/// default; `--multistart 30` searches wider.
-pub const HEAD_ONLY_STARTS: usize = STARTS.len();
-
-/// The default number of starts for the instance: [`DEFAULT_STARTS`] fully
-/// actuated, [`SURGELESS_STARTS`] without a surge force (fixed duration),
-/// else [`UNDERACTUATED_STARTS`] underactuated and [`HEAD_ONLY_STARTS`] for
-/// a head-only terminal.
+/// The default number of starts for the instance: [`WIDE_STARTS`] for the
+/// rugged kinds (see there), else [`UNDERACTUATED_STARTS`] underactuated and
+/// [`DEFAULT_STARTS`] fully actuated.
 pub fn default_starts(inst: &FishInstance) -> usize {
     let mask = inst.actuation.mask;
-    if !mask[0] && inst.variant != Variant::TimeFree {
-        SURGELESS_STARTS
+    let surgeless = !mask[0] && inst.variant != Variant::TimeFree;
+    if surgeless || inst.variant == Variant::HeadOnly {
+        WIDE_STARTS
     } else if mask != Actuation::FULL.mask {
         UNDERACTUATED_STARTS
-    } else if inst.variant == Variant::HeadOnly {
-        HEAD_ONLY_STARTS
     } else {
         DEFAULT_STARTS
     }

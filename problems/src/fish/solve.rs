@@ -74,7 +74,7 @@ pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 /// best optimum known (of up to 40 starts) on 9, by up to 6.8 %, with the
 /// five random starts on 3, by up to 1.9 %, for 0.31 → 0.47 s of wall time.
 /// On 44 random head-only instances they found a cheaper optimum on 2 (by
-/// 24 % and 8.7 %) for 1.23 × the time. On 14 random `rua` instances
+/// 24 % and 8.7 %) for 1.2–1.4 × the time. On 14 random `rua` instances
 /// (surge actuated) random starts found nothing cheaper, at twice the time;
 /// on 8 time-free `eua` instances (in the multistart and in that of its
 /// fixed-duration seed) optima 0.25 % and 0.5 % cheaper on 2 for 1.9 × the

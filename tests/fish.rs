@@ -738,13 +738,15 @@ q = [0.1834992677579681, 1.9087358598463524, 0.013712906626201948, -0.2904954480
 mode = "eua"
 "#;
 
-#[test]
-fn an_eua_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
-    let inst = instance::parse(EUA_BEYOND_SHAPES, "eua").unwrap();
-    let shaped = solve_from(&inst, Starts::Multistart(solve::STARTS.len()));
-    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+/// The shaped starts' multistart (with the variant's seeded starts) and the
+/// default one of `inst`; asserts that the default's best comes from a
+/// random start, cheaper than `ratio` times the shaped best, at `expected`,
+/// and meets the spec.
+fn beyond_the_shapes(inst: &FishInstance, label: &str, ratio: f64, expected: f64) -> StrikeResult {
+    let shaped = solve_from(inst, Starts::Multistart(solve::STARTS.len()));
+    let r = solve_from(inst, Starts::Multistart(solve::default_starts(inst)));
     eprintln!(
-        "eua beyond the shapes: shaped {:.6}, default {:.6} from {} ({} of {} starts) in {:.2} s",
+        "{label} beyond the shapes: shaped {:.6}, default {:.6} from {} ({} of {} starts) in {:.2} s",
         shaped.best.cost,
         r.best.cost,
         r.best_start,
@@ -758,17 +760,24 @@ fn an_eua_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
     );
     assert!(r.best_start.starts_with("random-"), "{}", r.best_start);
     assert!(
-        r.best.cost < 0.95 * shaped.best.cost,
+        r.best.cost < ratio * shaped.best.cost,
         "default {} vs shaped {}",
         r.best.cost,
         shaped.best.cost
     );
     assert!(
-        (r.best.cost - 222213.244139).abs() < 1e-3,
+        (r.best.cost - expected).abs() < 1e-3,
         "cost {}",
         r.best.cost
     );
-    assert_meets_spec(&inst, &r);
+    assert_meets_spec(inst, &r);
+    r
+}
+
+#[test]
+fn an_eua_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
+    let inst = instance::parse(EUA_BEYOND_SHAPES, "eua").unwrap();
+    let r = beyond_the_shapes(&inst, "eua", 0.95, 222213.244139);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }
@@ -888,31 +897,8 @@ fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limi
 
 #[test]
 fn a_head_only_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
-    let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
-    let shaped = solve_from(&inst, Starts::Multistart(solve::STARTS.len()));
-    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
-    eprintln!(
-        "head-only beyond the shapes: shaped {:.6}, default {:.6} from {} ({} of {} starts) in {:.2} s",
-        shaped.best.cost,
-        r.best.cost,
-        r.best_start,
-        r.reached_best,
-        r.starts.len(),
-        r.total_seconds
-    );
-    assert!(r.best_start.starts_with("random-"), "{}", r.best_start);
     // 9903.92 against 13026.92: the shaped starts and the full-terminal
     // seeds miss a strike a quarter cheaper.
-    assert!(
-        r.best.cost < 0.8 * shaped.best.cost,
-        "default {} vs shaped {}",
-        r.best.cost,
-        shaped.best.cost
-    );
-    assert!(
-        (r.best.cost - 9903.916380).abs() < 1e-3,
-        "cost {}",
-        r.best.cost
-    );
-    assert_meets_spec(&inst, &r);
+    let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
+    beyond_the_shapes(&inst, "head-only", 0.8, 9903.916380);
 }

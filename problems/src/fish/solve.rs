@@ -6,7 +6,8 @@
 //! known. The default therefore solves a small deterministic set of starts in
 //! parallel — the straight line, the quadratic guess, and the straight line
 //! with a half-sine bump `±a sin(πt/T)` on one coordinate (rolling either
-//! way, yawing, pitching, heaving, surging) — and keeps the best. For an
+//! way, yawing, pitching, heaving, surging), for the rugged kinds five seeded
+//! random perturbations of the straight line too — and keeps the best. For an
 //! underactuated mode the fully actuated optimum, with the missing controls
 //! set to zero, is one more start (a warm start that often lands on the
 //! branch the fully actuated fish takes); for an underactuated time-free

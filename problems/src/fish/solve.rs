@@ -273,9 +273,10 @@ fn numbered_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
 /// The largest amplitudes of a random start's terms, per coordinate: the
 /// half-sine `a sin(πt/T)` has `|a|` up to this, the full sine
 /// `b sin(2πt/T)` up to half of it. Positions in units of the semi-axis
-/// `l1`, angles in rad. The pitch gets half the roll's and yaw's: with
-/// `±1.5` rad, starts that hug the `±84°` bound ended `numerical_error` in
-/// 11 % of 600 trials (BENCHMARKS.md, "Random starts").
+/// `l1`, angles in rad. The pitch gets half the roll's and yaw's, to keep
+/// starts off the `±84°` bound: with `±1.5` rad, 11 % of 600 trial solves
+/// ended `numerical_error`; with these, 1.5 % of 1170 (BENCHMARKS.md,
+/// "Random starts").
 pub const RANDOM_AMPLITUDES: [f64; 6] = [0.5, 0.5, 0.5, 1.5, 0.75, 1.5];
 
 /// Random start `i` (from 0): the straight line plus, on every coordinate, a

@@ -257,6 +257,32 @@ fn solve_writes_the_result_as_json_and_the_trajectory_as_csv() {
 }
 
 #[test]
+fn solve_with_a_multistart_lists_its_starts_and_keeps_the_best() {
+    let json = TempFile::new("M.json");
+    let r = dmoc(&[
+        "solve",
+        "double_pendulum",
+        "--multistart",
+        "4",
+        "--out",
+        json.arg(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    println!("{}", r.stdout.trim());
+    for name in ["linear", "quadratic", "random-1", "random-2"] {
+        assert!(r.stdout.contains(name), "no line for {name}: {}", r.stdout);
+    }
+    assert!(r.stdout.contains("best of 4 starts"), "{}", r.stdout);
+    let v = json.json();
+    assert_eq!(v["status"], "optimal");
+    // The quadratic guess's optimum (64.06) is cheaper than the linear one's (73.77).
+    assert!(num(&v, "objective") < 64.1, "{}", v["objective"]);
+    let bad = dmoc(&["solve", "pendulum", "--multistart", "0"]);
+    assert_eq!(bad.code, 2, "{}", bad.describe());
+    assert!(bad.stderr.contains("--multistart"), "{}", bad.stderr);
+}
+
+#[test]
 fn solve_honours_nodes_duration_and_parameters() {
     let json = TempFile::new("R.json");
     let r = dmoc(&[

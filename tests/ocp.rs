@@ -640,3 +640,46 @@ fn bad_instances_are_errors_naming_the_problem_and_the_key() {
     println!("wrong output length: {msg}");
     assert!(msg.contains("`tip`"), "{msg}");
 }
+
+// ---------------------------------------------------------------------------
+// 7. a generic multistart finds what neither shaped guess reaches
+
+#[test]
+fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_guess_reaches() {
+    use dmoc::multistart;
+    let (sys, inst) = shipped("double_pendulum");
+    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    let starts = multistart::generic_starts(&nlp, Guess::Linear, 12);
+    let names: Vec<&str> = starts.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(&names[..3], &["linear", "quadratic", "random-1"]);
+    assert_eq!(names[11], "random-10");
+    let a = multistart::solve(sys.as_ref(), &inst.spec, &inst.settings, &starts).unwrap();
+    let b = multistart::solve(sys.as_ref(), &inst.spec, &inst.settings, &starts).unwrap();
+    for (ra, rb) in a.runs.iter().zip(&b.runs) {
+        assert_eq!(
+            (ra.status, ra.objective),
+            (rb.status, rb.objective),
+            "the same on every run"
+        );
+    }
+    let best = a.best_result().expect("an optimum");
+    let shaped = a.runs[..2]
+        .iter()
+        .filter(|r| r.status == Status::Optimal)
+        .fold(f64::INFINITY, |m, r| m.min(r.objective));
+    println!(
+        "double pendulum: best {:.10} from {} (shaped best {shaped:.10}), reached by {} of 12",
+        best.objective,
+        a.runs[a.best.unwrap()].name,
+        a.reached_best()
+    );
+    assert_eq!(best.status, Status::Optimal);
+    assert!(a.runs[a.best.unwrap()].name.starts_with("random-"));
+    // Linear 73.77, quadratic 64.06; a random start reaches 63.90.
+    assert!(
+        best.objective < shaped * (1.0 - 1e-3),
+        "{} vs {shaped}",
+        best.objective
+    );
+    assert_boundary_data(best, &inst.spec);
+}

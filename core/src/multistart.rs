@@ -7,15 +7,18 @@
 //! transcription), and the best optimal result is kept — ties broken by the
 //! order of the starts, so the outcome does not depend on scheduling. The
 //! outcome also says how many starts reached the best optimum, which tells a
-//! user how much to trust it. What does not live here: which starts make
+//! user how much to trust it. Here too: seeded random starts (smooth bumps
+//! on a base guess, the same on every run) and the generic start list of
+//! `dmoc solve --multistart`. What does not live here: which starts make
 //! sense for a given system (see the problem files' own code, e.g. the fish).
 
 use rayon::prelude::*;
 
 use crate::ocp::{self, OcpError, OcpResult, StartPoint};
-use crate::sqp::{Settings, Status};
+use crate::random::Xorshift;
+use crate::sqp::{Settings, Start, Status};
 use crate::system::System;
-use crate::transcription::Spec;
+use crate::transcription::{Dmoc, Guess, Spec};
 
 /// A start with a name for reports.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,6 +68,72 @@ impl Multistart {
     pub fn reached_best(&self) -> usize {
         self.runs.iter().filter(|r| r.reached_best).count()
     }
+}
+
+/// The seed of random start 0 (start `i` is seeded with `RANDOM_SEED + i`).
+pub const RANDOM_SEED: u64 = 0x5EED;
+
+/// Random start `i` (from 0), named `random-{i+1}`: `base` plus, on every
+/// coordinate `c`, a half-sine `a sin(πt/T)` and a full sine `b sin(2πt/T)`
+/// with `a` uniform in `±amplitudes[c]` and `b` in `±amplitudes[c]/2`, both
+/// in units of `units[c]` (a body length, say; 1 for plain units),
+/// projected onto the bounds. Both bumps vanish at the ends, so the
+/// boundary values of `base` stay; the generator is seeded with
+/// `RANDOM_SEED + i`, so start `i` is the same on every run and machine.
+pub fn random_start(
+    nlp: &Dmoc<'_>,
+    base: &[f64],
+    amplitudes: &[f64],
+    units: &[f64],
+    i: usize,
+) -> NamedStart {
+    let mut rng = Xorshift::new(RANDOM_SEED + i as u64);
+    let mut x = base.to_vec();
+    for (c, (&amp, &unit)) in amplitudes.iter().zip(units).enumerate() {
+        let a = rng.uniform(-amp, amp) * unit;
+        let b = rng.uniform(-0.5 * amp, 0.5 * amp) * unit;
+        nlp.add_sine(&mut x, c, 1, a);
+        nlp.add_sine(&mut x, c, 2, b);
+    }
+    nlp.clamp(&mut x);
+    NamedStart {
+        name: format!("random-{}", i + 1),
+        start: StartPoint::Point(Start::cold(x)),
+    }
+}
+
+/// The amplitude of the generic random starts on every coordinate: one unit
+/// of the coordinate (a radian, a metre) — the size of the swings of the
+/// pendulum-like systems `dmoc solve` serves.
+pub const GENERIC_AMPLITUDE: f64 = 1.0;
+
+/// `k` starts for any problem: the shape `first` (the instance's guess),
+/// the other shape, then [`random_start`]s on the straight line with
+/// [`GENERIC_AMPLITUDE`] on every coordinate.
+pub fn generic_starts(nlp: &Dmoc<'_>, first: Guess, k: usize) -> Vec<NamedStart> {
+    let other = match first {
+        Guess::Linear => Guess::Quadratic,
+        Guess::Quadratic => Guess::Linear,
+    };
+    let name = |g: Guess| match g {
+        Guess::Linear => "linear",
+        Guess::Quadratic => "quadratic",
+    };
+    let mut starts: Vec<NamedStart> = [first, other]
+        .into_iter()
+        .take(k)
+        .map(|g| NamedStart {
+            name: name(g).to_string(),
+            start: StartPoint::Guess(g),
+        })
+        .collect();
+    if k > 2 {
+        let base = nlp.guess(Guess::Linear, None);
+        let amplitudes = vec![GENERIC_AMPLITUDE; nlp.layout().n];
+        let units = vec![1.0; nlp.layout().n];
+        starts.extend((0..k - 2).map(|i| random_start(nlp, &base, &amplitudes, &units, i)));
+    }
+    starts
 }
 
 /// Relative tolerance for "the same optimum" by objective.

@@ -2,9 +2,10 @@
 
 use std::path::PathBuf;
 
-use dmoc::ocp::{self, StartPoint};
+use dmoc::multistart;
+use dmoc::ocp::{self, OcpResult, StartPoint};
 use dmoc::sqp::Status;
-use dmoc::transcription::Guess;
+use dmoc::transcription::{Dmoc, Guess};
 
 use super::common::{CliError, find, load_instance, parse_param, write_file};
 
@@ -36,6 +37,12 @@ pub struct Args {
     /// Initial guess (default: the instance's, else linear).
     #[arg(long, value_enum)]
     guess: Option<GuessArg>,
+    /// Number of starts, solved in parallel, the best optimum kept: the
+    /// guess, the other shape, then seeded random perturbations of the
+    /// straight line (random-1, …; up to one unit — rad or m — per
+    /// coordinate). Default 1: a single solve from the guess.
+    #[arg(long, default_value_t = 1)]
+    multistart: usize,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -72,13 +79,20 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         Some(GuessArg::Quadratic) => Guess::Quadratic,
         None => inst.guess,
     };
+    if a.multistart == 0 {
+        return Err(CliError("--multistart needs at least 1 start".into()));
+    }
     let sys = entry.build(&inst.params)?;
-    let result = ocp::solve(
-        sys.as_ref(),
-        &inst.spec,
-        &inst.settings,
-        &StartPoint::Guess(guess),
-    )?;
+    let result = if a.multistart == 1 {
+        ocp::solve(
+            sys.as_ref(),
+            &inst.spec,
+            &inst.settings,
+            &StartPoint::Guess(guess),
+        )?
+    } else {
+        best_of_starts(sys.as_ref(), &inst, guess, a.multistart)?
+    };
     say!(
         "{}: {} after {} iterations in {:.4} s; objective {:.10e}; primal infeasibility {:.2e}, KKT error {:.2e}",
         a.problem,
@@ -108,4 +122,49 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     } else {
         1
     })
+}
+
+/// The multistart of `dmoc solve`: its best optimum (else its least
+/// infeasible result), after a line per start.
+fn best_of_starts(
+    sys: &dyn dmoc::system::System,
+    inst: &dmoc::instance::Instance,
+    guess: Guess,
+    k: usize,
+) -> Result<OcpResult, CliError> {
+    let nlp = Dmoc::new(sys, inst.spec.clone()).map_err(|e| CliError(e.to_string()))?;
+    let starts = multistart::generic_starts(&nlp, guess, k);
+    let mut ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
+    for run in &ms.runs {
+        say!(
+            "  {:<12} {:<18} {:>18.10e} {:>5} it {:>9.2} ms{}",
+            run.name,
+            run.status.as_str(),
+            run.objective,
+            run.iterations,
+            1e3 * run.solve_seconds,
+            if run.reached_best { "  best" } else { "" }
+        );
+    }
+    say!(
+        "best of {k} starts reached by {} of {k} ({:.1} ms in all)",
+        ms.reached_best(),
+        1e3 * ms.seconds
+    );
+    let pick = ms.best.or_else(|| {
+        (0..ms.results.len())
+            .filter(|&i| ms.results[i].is_some())
+            .min_by(|&i, &j| {
+                let p = |i: usize| {
+                    ms.results[i]
+                        .as_ref()
+                        .map_or(f64::INFINITY, |r| r.primal_infeasibility)
+                };
+                p(i).total_cmp(&p(j))
+            })
+    });
+    match pick {
+        Some(i) => Ok(ms.results[i].take().expect("picked a start with a result")),
+        None => Err(CliError(format!("none of the {k} starts could be solved"))),
+    }
 }

@@ -26,7 +26,6 @@ use std::f64::consts::PI;
 use dmoc_core::Real;
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
-use dmoc_core::random::Xorshift;
 use dmoc_core::rotation::euler_xyz;
 use dmoc_core::sqp::{Settings, Start, Status};
 use dmoc_core::system::{Problem, ProblemError, System};
@@ -279,32 +278,17 @@ fn numbered_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
 /// "Random starts").
 pub const RANDOM_AMPLITUDES: [f64; 6] = [0.5, 0.5, 0.5, 1.5, 0.75, 1.5];
 
-/// Random start `i` (from 0): the straight line plus, on every coordinate, a
-/// half-sine and a full-sine bump of amplitudes drawn uniformly within
-/// [`RANDOM_AMPLITUDES`], from a generator seeded with `i` — the same start
-/// on every run. Underactuated and head-only strikes have optima that no
+/// Random start `i` (from 0): [`multistart::random_start`] on the straight
+/// line with [`RANDOM_AMPLITUDES`] (positions times `l1`) — the same start on
+/// every run. Underactuated and head-only strikes have optima that no
 /// shaped start reaches (BENCHMARKS.md, "Random starts"): asking for more
 /// starts than there are shaped ones searches with these.
 pub fn random_start(inst: &FishInstance, nlp: &Dmoc<'_>, i: usize) -> NamedStart {
-    let mut rng = Xorshift::new(RANDOM_SEED + i as u64);
-    let mut x = nlp.guess(Guess::Linear, Some(&guess_end(inst)));
+    let base = nlp.guess(Guess::Linear, Some(&guess_end(inst)));
     let l1 = inst.body.semi_axes[0];
-    for (c, &amp) in RANDOM_AMPLITUDES.iter().enumerate() {
-        let unit = if c < 3 { l1 } else { 1.0 };
-        let a = rng.uniform(-amp, amp) * unit;
-        let b = rng.uniform(-0.5 * amp, 0.5 * amp) * unit;
-        nlp.add_sine(&mut x, c, 1, a);
-        nlp.add_sine(&mut x, c, 2, b);
-    }
-    nlp.clamp(&mut x);
-    NamedStart {
-        name: format!("random-{}", i + 1),
-        start: StartPoint::Point(Start::cold(x)),
-    }
+    let units = [l1, l1, l1, 1.0, 1.0, 1.0];
+    multistart::random_start(nlp, &base, &RANDOM_AMPLITUDES, &units, i)
 }
-
-/// The seed of random start 0 (start `i` is seeded with `RANDOM_SEED + i`).
-const RANDOM_SEED: u64 = 0x5EED;
 
 /// A start from a trajectory, linearly resampled in normalized time to the instance's nodes.
 pub fn trajectory_start(

@@ -72,3 +72,17 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
     std::fs::write(path, text)
         .map_err(|e| CliError(format!("cannot write {}: {e}", path.display())))
 }
+
+/// One start of a multistart as a report line: name, status, objective,
+/// iterations, time, and `*` when it reached the best optimum.
+pub fn start_line(s: &dmoc::multistart::StartRun) -> String {
+    format!(
+        "    {:<24} {:<18} {:>14.6} {:>4} it {:>8.2} ms{}",
+        s.name,
+        s.status.as_str(),
+        s.objective,
+        s.iterations,
+        1e3 * s.solve_seconds,
+        if s.reached_best { "  *" } else { "" }
+    )
+}

@@ -267,15 +267,7 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
     );
     if r.starts.len() > 1 {
         for s in &r.starts {
-            say!(
-                "    {:<24} {:<18} {:>14.6} {:>4} it {:>8.2} ms{}",
-                s.name,
-                s.status.as_str(),
-                s.objective,
-                s.iterations,
-                1e3 * s.solve_seconds,
-                if s.reached_best { "  *" } else { "" }
-            );
+            say!("{}", super::common::start_line(s));
         }
     }
     say!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);

@@ -7,7 +7,7 @@ use dmoc::ocp::{self, OcpResult, StartPoint};
 use dmoc::sqp::Status;
 use dmoc::transcription::{Dmoc, Guess};
 
-use super::common::{CliError, find, load_instance, parse_param, write_file};
+use super::common::{CliError, find, load_instance, parse_param, start_line, write_file};
 
 /// The initial guess shapes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -136,18 +136,10 @@ fn best_of_starts(
     let starts = multistart::generic_starts(&nlp, guess, k);
     let mut ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
     for run in &ms.runs {
-        say!(
-            "  {:<12} {:<18} {:>18.10e} {:>5} it {:>9.2} ms{}",
-            run.name,
-            run.status.as_str(),
-            run.objective,
-            run.iterations,
-            1e3 * run.solve_seconds,
-            if run.reached_best { "  best" } else { "" }
-        );
+        say!("{}", start_line(run));
     }
     say!(
-        "best of {k} starts reached by {} of {k} ({:.1} ms in all)",
+        "best of {k} starts: reached by {} of {k} ({:.1} ms in all)",
         ms.reached_best(),
         1e3 * ms.seconds
     );

@@ -283,6 +283,76 @@ fn solve_with_a_multistart_lists_its_starts_and_keeps_the_best() {
 }
 
 #[test]
+fn solve_warns_of_an_under_resolved_optimum_and_continues_in_n() {
+    // At N = 12 the double pendulum's best optimum (29.07) zigzags from
+    // node to node — an artefact of the grid; at N ≥ 40 the optima are ≈ 62–64.
+    let coarse = TempFile::new("W.json");
+    let r = dmoc(&[
+        "solve",
+        "double_pendulum",
+        "--nodes",
+        "12",
+        "--multistart",
+        "12",
+        "--out",
+        coarse.arg(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    println!("{}", r.stdout.trim());
+    assert!(
+        r.stdout.contains("warning: coordinate `theta1` zigzags"),
+        "{}",
+        r.stdout
+    );
+    let v = coarse.json();
+    let warnings = v["warnings"].as_array().expect("a warnings list");
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(num(&v, "objective") < 40.0, "{}", v["objective"]);
+    // Continuation: four starts at N = 40, the two optima refined at 80 and 160.
+    let fine = TempFile::new("C.json");
+    let r = dmoc(&[
+        "solve",
+        "pendulum",
+        "--nodes",
+        "160",
+        "--coarse-nodes",
+        "40",
+        "--multistart",
+        "4",
+        "--out",
+        fine.arg(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    println!("{}", r.stdout.trim());
+    for line in [
+        "N = 40: 4 starts",
+        "N = 80: 2 refinements",
+        "N = 160: 2 refinements",
+        "quadratic (N = 40)",
+        "best of 2 refinements at N = 160",
+    ] {
+        assert!(r.stdout.contains(line), "no `{line}`: {}", r.stdout);
+    }
+    assert!(!r.stdout.contains("warning"), "{}", r.stdout);
+    let v = fine.json();
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["t"].as_array().map(Vec::len), Some(160));
+    assert_eq!(v["warnings"].as_array().map(Vec::len), Some(0));
+    // The quadratic branch at N = 160 (a single solve from the quadratic
+    // guess reaches it too: 19.473119).
+    assert!(
+        (num(&v, "objective") - 19.473119).abs() < 1e-5,
+        "{}",
+        v["objective"]
+    );
+    for n0 in ["2", "160", "200"] {
+        let bad = dmoc(&["solve", "pendulum", "--nodes", "160", "--coarse-nodes", n0]);
+        assert_eq!(bad.code, 2, "{}", bad.describe());
+        assert!(bad.stderr.contains("--coarse-nodes"), "{}", bad.stderr);
+    }
+}
+
+#[test]
 fn solve_honours_nodes_duration_and_parameters() {
     let json = TempFile::new("R.json");
     let r = dmoc(&[

@@ -14,7 +14,11 @@
 //!    midpoint speed limit is solved from a `Spec` built in code, and an
 //!    instance that cannot be reached ends as `LocallyInfeasible`, and so
 //!    does the pendulum too weak to swing up;
-//! 6. bad instances are errors naming the problem and the key.
+//! 6. bad instances are errors naming the problem and the key;
+//! 7. a generic multistart finds an optimum neither shaped guess reaches, and
+//!    a continuation in `N` (`dmoc::continuation`) stays on its branches —
+//!    their costs converge at second order — and a refinement starts from
+//!    the coarse optimum resampled, with its multipliers.
 //!
 //! Run with `cargo test --release --test ocp -- --nocapture` to see the tables.
 
@@ -682,4 +686,123 @@ fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_gues
         best.objective
     );
     assert_boundary_data(best, &inst.spec);
+}
+
+#[test]
+fn a_continuation_in_n_stays_on_its_branches_whose_costs_converge_at_second_order() {
+    use dmoc::continuation;
+    use dmoc::multistart;
+    // Four starts at N = 40, the distinct optima refined at 80, 160 and 320.
+    let (sys, inst) = shipped("pendulum");
+    let spec = Spec {
+        nodes: 320,
+        ..inst.spec.clone()
+    };
+    let c = continuation::solve(sys.as_ref(), &spec, &inst.settings, 40, |nlp| {
+        multistart::generic_starts(nlp, Guess::Linear, 4)
+    })
+    .unwrap();
+    let nodes: Vec<usize> = c.levels.iter().map(|l| l.nodes).collect();
+    assert_eq!(nodes, [40, 80, 160, 320]);
+    assert!(c.warnings.is_empty(), "{:?}", c.warnings);
+    // Each branch by the name of its coarse start: its cost on every grid.
+    for name in ["linear", "quadratic"] {
+        let costs: Vec<f64> = c
+            .levels
+            .iter()
+            .map(|l| {
+                let key = if l.nodes == 40 {
+                    name.to_string()
+                } else {
+                    format!("{name} (N = 40)")
+                };
+                let run = l.runs.iter().find(|r| r.name == key).expect("the branch");
+                assert_eq!(run.status, Status::Optimal, "{key} at N = {}", l.nodes);
+                // A refinement starts next to its branch's optimum.
+                if l.nodes > 40 {
+                    assert!(run.iterations <= 10, "{key}: {} it", run.iterations);
+                }
+                run.objective
+            })
+            .collect();
+        // The midpoint rule's cost error is O(h²): halving h divides the
+        // change of the cost by four — unless a refinement left its branch.
+        let diff: Vec<f64> = costs.windows(2).map(|w| w[0] - w[1]).collect();
+        println!(
+            "{name}: costs {costs:?}, ratios {:?}",
+            [diff[0] / diff[1], diff[1] / diff[2]]
+        );
+        for r in [diff[0] / diff[1], diff[1] / diff[2]] {
+            assert!((3.5..4.7).contains(&r), "{name}: ratio {r} of {diff:?}");
+        }
+    }
+    // The answer is the optimum a plain solve at N = 320 reaches from the
+    // quadratic guess (the cheaper branch), to the solver's tolerance.
+    let best = c.last.best_result().expect("an optimum");
+    let plain = ocp::solve(
+        sys.as_ref(),
+        &spec,
+        &inst.settings,
+        &StartPoint::Guess(Guess::Quadratic),
+    )
+    .unwrap();
+    assert_eq!(plain.status, Status::Optimal);
+    assert!(
+        (best.objective - plain.objective).abs() <= 1e-7 * plain.objective,
+        "{} vs {}",
+        best.objective,
+        plain.objective
+    );
+    assert_boundary_data(best, &spec);
+}
+
+#[test]
+fn a_refinement_start_is_the_coarse_optimum_resampled_with_its_multipliers() {
+    use dmoc::continuation;
+    let (sys, inst) = shipped("cartpole");
+    let coarse_spec = Spec {
+        nodes: 21,
+        ..inst.spec.clone()
+    };
+    let coarse = ocp::solve(
+        sys.as_ref(),
+        &coarse_spec,
+        &inst.settings,
+        &StartPoint::Guess(Guess::Linear),
+    )
+    .unwrap();
+    assert_eq!(coarse.status, Status::Optimal);
+    let coarse_layout = Dmoc::new(sys.as_ref(), coarse_spec.clone())
+        .unwrap()
+        .layout()
+        .clone();
+    let fine_spec = Spec {
+        nodes: 41,
+        ..inst.spec.clone()
+    };
+    let fine = Dmoc::new(sys.as_ref(), fine_spec).unwrap();
+    let start = continuation::refinement_start(&fine, &coarse_layout, "c", &coarse);
+    let StartPoint::Point(p) = &start.start else {
+        panic!("a refinement starts from a point")
+    };
+    // Against this file's own resampling (linear interpolation in time).
+    let reference = resample(&coarse, &fine);
+    let gap =
+        p.x.iter()
+            .zip(&reference.x)
+            .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+    assert!(gap <= 1e-12, "resampled points differ by {gap}");
+    // Every other fine node is a coarse node.
+    let l = fine.layout();
+    for k in 0..21 {
+        for (a, b) in p.x[l.q(2 * k)].iter().zip(&coarse.q[k]) {
+            assert!(
+                (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                "node {k}: {a} vs {b}"
+            );
+        }
+    }
+    let lambda = p.lambda.as_ref().expect("multipliers carried");
+    assert_eq!(lambda.len(), l.num_constraints());
+    assert!(lambda.iter().all(|v| v.is_finite()) && lambda.iter().any(|v| *v != 0.0));
 }

@@ -113,6 +113,9 @@ pub enum OcpError {
     /// The solution could not be evaluated (final velocity recovery).
     #[error("reading the solution: {0}")]
     Evaluation(#[from] EvalError),
+    /// A continuation in `N` that cannot run as asked (see [`crate::continuation`]).
+    #[error("continuation in N: {0}")]
+    Continuation(String),
 }
 
 /// Transcribes `sys` with `spec`, solves it from `start`, and reads off the result.

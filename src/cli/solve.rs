@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use dmoc::multistart;
 use dmoc::ocp::{self, OcpResult, StartPoint};
 use dmoc::sqp::Status;
 use dmoc::transcription::{Dmoc, Guess};
+use dmoc::{continuation, multistart};
 
 use super::common::{CliError, find, load_instance, parse_param, start_line, write_file};
 
@@ -43,6 +43,12 @@ pub struct Args {
     /// coordinate). Default 1: a single solve from the guess.
     #[arg(long, default_value_t = 1)]
     multistart: usize,
+    /// Continuation in N: solve the starts on a grid of this many nodes,
+    /// then refine the best three distinct optima on grids twice as fine at
+    /// a time up to N, each from the optimum of the grid before (trajectory
+    /// and multipliers, at most 50 iterations). At least 3, below N.
+    #[arg(long)]
+    coarse_nodes: Option<usize>,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -82,17 +88,31 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     if a.multistart == 0 {
         return Err(CliError("--multistart needs at least 1 start".into()));
     }
+    if let Some(n0) = a.coarse_nodes
+        && !(3..inst.spec.nodes).contains(&n0)
+    {
+        return Err(CliError(format!(
+            "--coarse-nodes must be at least 3 and below the {} nodes of the problem, got {n0}",
+            inst.spec.nodes
+        )));
+    }
     let sys = entry.build(&inst.params)?;
-    let result = if a.multistart == 1 {
-        ocp::solve(
+    let mut warnings = Vec::new();
+    let result = match a.coarse_nodes {
+        Some(n0) => {
+            let (r, w) = continued(sys.as_ref(), &inst, guess, a.multistart, n0)?;
+            warnings.extend(w);
+            r
+        }
+        None if a.multistart == 1 => ocp::solve(
             sys.as_ref(),
             &inst.spec,
             &inst.settings,
             &StartPoint::Guess(guess),
-        )?
-    } else {
-        best_of_starts(sys.as_ref(), &inst, guess, a.multistart)?
+        )?,
+        None => best_of_starts(sys.as_ref(), &inst, guess, a.multistart)?,
     };
+    warnings.extend(ocp::resolution_warnings(&result));
     say!(
         "{}: {} after {} iterations in {:.4} s; objective {:.10e}; primal infeasibility {:.2e}, KKT error {:.2e}",
         a.problem,
@@ -106,8 +126,15 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     if result.status != Status::Optimal {
         say!("  {}", result.message);
     }
+    for w in &warnings {
+        say!("  warning: {w}");
+    }
     if let Some(p) = &a.out {
-        let text = serde_json::to_string_pretty(&result).map_err(|e| CliError(e.to_string()))?;
+        let out = Output {
+            result: &result,
+            warnings: &warnings,
+        };
+        let text = serde_json::to_string_pretty(&out).map_err(|e| CliError(e.to_string()))?;
         write_file(p, &text)?;
     }
     if let Some(p) = &a.csv {
@@ -124,6 +151,15 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     })
 }
 
+/// The JSON result of `dmoc solve`: the solve's record and the warnings about it.
+#[derive(serde::Serialize)]
+struct Output<'a> {
+    #[serde(flatten)]
+    result: &'a OcpResult,
+    /// Under-resolution (see [`ocp::resolution_warnings`]) and continuation warnings.
+    warnings: &'a [String],
+}
+
 /// The multistart of `dmoc solve`: its best optimum (else its least
 /// infeasible result), after a line per start.
 fn best_of_starts(
@@ -134,7 +170,7 @@ fn best_of_starts(
 ) -> Result<OcpResult, CliError> {
     let nlp = Dmoc::new(sys, inst.spec.clone()).map_err(|e| CliError(e.to_string()))?;
     let starts = multistart::generic_starts(&nlp, guess, k);
-    let mut ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
+    let ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
     for run in &ms.runs {
         say!("{}", start_line(run));
     }
@@ -143,6 +179,42 @@ fn best_of_starts(
         ms.reached_best(),
         1e3 * ms.seconds
     );
+    pick(ms, k)
+}
+
+/// The continuation of `dmoc solve --coarse-nodes`: the generic starts on
+/// the coarse grid, their best distinct optima refined up to N, a block of
+/// lines per grid; the best refined optimum and the continuation's warnings.
+fn continued(
+    sys: &dyn dmoc::system::System,
+    inst: &dmoc::instance::Instance,
+    guess: Guess,
+    k: usize,
+    coarse_nodes: usize,
+) -> Result<(OcpResult, Vec<String>), CliError> {
+    let c = continuation::solve(sys, &inst.spec, &inst.settings, coarse_nodes, |nlp| {
+        multistart::generic_starts(nlp, guess, k)
+    })?;
+    for (i, level) in c.levels.iter().enumerate() {
+        let what = if i == 0 { "starts" } else { "refinements" };
+        say!("N = {}: {} {what}", level.nodes, level.runs.len());
+        for run in &level.runs {
+            say!("{}", start_line(run));
+        }
+    }
+    say!(
+        "best of {} refinements at N = {}: reached by {} ({:.1} ms in all)",
+        c.last.runs.len(),
+        inst.spec.nodes,
+        c.last.reached_best(),
+        1e3 * c.seconds
+    );
+    let n = c.last.runs.len();
+    Ok((pick(c.last, n)?, c.warnings))
+}
+
+/// The best optimum of a multistart, else its least infeasible result.
+fn pick(mut ms: multistart::Multistart, k: usize) -> Result<OcpResult, CliError> {
     let pick = ms.best.or_else(|| {
         (0..ms.results.len())
             .filter(|&i| ms.results[i].is_some())

@@ -89,6 +89,34 @@ impl Dmoc<'_> {
         }
     }
 
+    /// Writes the trajectory `(t, q, u)` into `x`, resampled to this grid: at
+    /// every node the configuration and controls interpolated linearly in
+    /// time between the trajectory's nodes (the node times stretched over
+    /// `t[0] … t[last]`), and the step `h` of that span when it is a variable.
+    /// Other variables keep their values. `t` must increase, with at least
+    /// two nodes, and every row of `q` and `u` must fit the layout (callers
+    /// reading a user's file check this first).
+    pub fn resample_into(&self, x: &mut [f64], t: &[f64], q: &[Vec<f64>], u: &[Vec<f64>]) {
+        let l = self.layout();
+        let k = t.len();
+        let (t0, t1) = (t[0], t[k - 1]);
+        for node in 0..l.nodes {
+            let s = node as f64 / (l.nodes - 1) as f64;
+            let tn = t0 + s * (t1 - t0);
+            let j = t.partition_point(|&v| v <= tn).clamp(1, k - 1);
+            let a = (tn - t[j - 1]) / (t[j] - t[j - 1]);
+            for i in 0..l.n {
+                x[l.q(node).start + i] = (1.0 - a) * q[j - 1][i] + a * q[j][i];
+            }
+            for i in 0..l.m {
+                x[l.u(node).start + i] = (1.0 - a) * u[j - 1][i] + a * u[j][i];
+            }
+        }
+        if let Some(hi) = l.h() {
+            x[hi] = (t1 - t0) / (l.nodes - 1) as f64;
+        }
+    }
+
     /// Projects `x` onto the variable bounds (fixed variables take their values).
     pub fn clamp(&self, x: &mut [f64]) {
         let b = crate::nlp::Nlp::bounds(self);

@@ -24,6 +24,7 @@
 use std::f64::consts::PI;
 
 use dmoc_core::Real;
+use dmoc_core::continuation::best_distinct;
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc_core::rotation::euler_xyz;
@@ -99,15 +100,7 @@ pub fn default_starts(inst: &FishInstance) -> usize {
 /// The node count at which [`Starts::Continuation`] runs its multistart.
 pub const COARSE_NODES: usize = 40;
 
-/// How many distinct coarse optima [`Starts::Continuation`] refines.
-pub const REFINED_OPTIMA: usize = 3;
-
-/// Iteration limit of the refinements of [`Starts::Continuation`], which
-/// took 3–20 iterations on the fish instances measured. A head-only
-/// refinement that left its branch took 223 iterations of slow convexified
-/// QP steps (13.5 s at N = 80) to reach a costlier optimum than another
-/// refinement found in 10.
-const REFINE_ITERATIONS: usize = 50;
+pub use dmoc_core::continuation::{REFINE_ITERATIONS, REFINED_OPTIMA};
 
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]
@@ -329,19 +322,7 @@ pub fn trajectory_start(
     }
     let l = nlp.layout();
     let mut x = nlp.guess(Guess::Linear, Some(&guess_end(inst)));
-    for node in 0..l.nodes {
-        let s = node as f64 / (l.nodes - 1) as f64;
-        let t = t0 + s * (t1 - t0);
-        let j = guess.t.partition_point(|&v| v <= t).clamp(1, k - 1);
-        let a = (t - guess.t[j - 1]) / (guess.t[j] - guess.t[j - 1]);
-        for i in 0..6 {
-            x[l.q(node).start + i] = (1.0 - a) * guess.q[j - 1][i] + a * guess.q[j][i];
-            x[l.u(node).start + i] = (1.0 - a) * guess.u[j - 1][i] + a * guess.u[j][i];
-        }
-    }
-    if let Some(hi) = l.h() {
-        x[hi] = (t1 - t0) / (l.nodes - 1) as f64;
-    }
+    nlp.resample_into(&mut x, &guess.t, &guess.q, &guess.u);
     if !keep_masked {
         for node in 0..l.nodes {
             for (i, free) in inst.actuation.mask.iter().enumerate() {
@@ -637,33 +618,6 @@ fn continuation(
         }
         kept = best_distinct(&named, &ms);
     }
-}
-
-/// The best [`REFINED_OPTIMA`] distinct optima of a multistart, cheapest
-/// first, with the names of their starts.
-fn best_distinct(named: &[NamedStart], ms: &multistart::Multistart) -> Vec<(String, OcpResult)> {
-    let mut optima: Vec<(usize, &OcpResult)> = ms
-        .results
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.as_ref().map(|r| (i, r)))
-        .filter(|(_, r)| r.status == Status::Optimal)
-        .collect();
-    optima.sort_by(|a, b| a.1.objective.total_cmp(&b.1.objective));
-    let mut distinct: Vec<(usize, &OcpResult)> = Vec::new();
-    for (i, r) in optima {
-        let seen = distinct.iter().any(|(_, d)| {
-            (r.objective - d.objective).abs()
-                <= multistart::SAME_OPTIMUM * d.objective.abs().max(1.0)
-        });
-        if !seen && distinct.len() < REFINED_OPTIMA {
-            distinct.push((i, r));
-        }
-    }
-    distinct
-        .into_iter()
-        .map(|(i, r)| (named[i].name.clone(), r.clone()))
-        .collect()
 }
 
 /// The plain multistart on the fine grid, timed from `t0` (the coarse attempt included).

@@ -1,0 +1,204 @@
+//! Continuation in `N`: the optima of a multistart on a coarse grid, resampled
+//! to grids twice as fine at a time and refined there, each on its branch.
+//!
+//! Coarse grids are cheap to search but admit optima that are artefacts of
+//! the grid (a joint swinging several radians in one step), and rank the
+//! genuine ones by a cost that is only `O(h²)` accurate. So the starts are
+//! solved at `coarse_nodes`, the best [`REFINED_OPTIMA`] distinct optima are
+//! carried — trajectory and multipliers — to a grid twice as fine, refined
+//! there with at most [`REFINE_ITERATIONS`] iterations, and so on up to the
+//! problem's own `N`; the best refined optimum is the answer. A refinement
+//! from a grid half as fine starts close to its branch's optimum and
+//! converges in a few iterations; one that wanders off is cut by the limit.
+//!
+//! What does not live here: which starts to solve on the coarse grid (see
+//! [`crate::multistart`], and the fish's own continuation, which seeds its
+//! refinements from its own trajectory starts).
+
+use crate::multistart::{self, Multistart, NamedStart, StartRun};
+use crate::ocp::{OcpError, OcpResult, StartPoint};
+use crate::sqp::{Settings, Start, Status};
+use crate::system::System;
+use crate::transcription::{Dmoc, Guess, Layout, Spec};
+
+/// How many distinct optima of each grid are refined on the next.
+pub const REFINED_OPTIMA: usize = 3;
+
+/// Iteration limit of a refinement. On the fish strikes measured a
+/// refinement took 3–20 iterations; a head-only one that left its branch
+/// took 223 iterations of slow convexified QP steps (13.5 s at N = 80) to
+/// reach a costlier optimum than another refinement found in 10.
+pub const REFINE_ITERATIONS: usize = 50;
+
+/// The best [`REFINED_OPTIMA`] distinct optimal results of a multistart
+/// (objectives apart by more than [`multistart::SAME_OPTIMUM`]), cheapest
+/// first, with the names of their starts.
+pub fn best_distinct(named: &[NamedStart], ms: &Multistart) -> Vec<(String, OcpResult)> {
+    let mut optima: Vec<(usize, &OcpResult)> = ms
+        .results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.as_ref().map(|r| (i, r)))
+        .filter(|(_, r)| r.status == Status::Optimal)
+        .collect();
+    optima.sort_by(|a, b| a.1.objective.total_cmp(&b.1.objective));
+    let mut distinct: Vec<(usize, &OcpResult)> = Vec::new();
+    for (i, r) in optima {
+        let seen = distinct.iter().any(|(_, d)| {
+            (r.objective - d.objective).abs()
+                <= multistart::SAME_OPTIMUM * d.objective.abs().max(1.0)
+        });
+        if !seen && distinct.len() < REFINED_OPTIMA {
+            distinct.push((i, r));
+        }
+    }
+    distinct
+        .into_iter()
+        .map(|(i, r)| (named[i].name.clone(), r.clone()))
+        .collect()
+}
+
+/// A start on `fine` from `coarse`, an optimum of the same problem solved on
+/// `coarse_layout`: its trajectory resampled ([`Dmoc::resample_into`]), a
+/// free final velocity taken over, and its multipliers carried
+/// ([`Layout::carry_multipliers`]).
+pub fn refinement_start(
+    fine: &Dmoc<'_>,
+    coarse_layout: &Layout,
+    name: &str,
+    coarse: &OcpResult,
+) -> NamedStart {
+    let mut x = fine.guess(Guess::Linear, None);
+    fine.resample_into(&mut x, &coarse.t, &coarse.q, &coarse.u);
+    if let Some(r) = fine.layout().end_velocity() {
+        for (idx, v) in r.zip(&coarse.final_qdot) {
+            x[idx] = *v;
+        }
+    }
+    fine.clamp(&mut x);
+    NamedStart {
+        name: name.to_string(),
+        start: StartPoint::Point(Start {
+            x,
+            lambda: fine
+                .layout()
+                .carry_multipliers(coarse_layout, &coarse.lambda),
+            z: None,
+        }),
+    }
+}
+
+/// One grid of a continuation: its node count and every solve's outcome.
+#[derive(Clone, Debug)]
+pub struct Level {
+    /// `N` of this grid.
+    pub nodes: usize,
+    /// The solves on it: the starts on the coarse grid, the refinements after.
+    pub runs: Vec<StartRun>,
+}
+
+/// The outcome of a continuation.
+#[derive(Clone, Debug)]
+pub struct Continuation {
+    /// Every grid, coarsest first; the last is the problem's own `N`.
+    pub levels: Vec<Level>,
+    /// The refinements on the problem's own grid (its best is the answer).
+    pub last: Multistart,
+    /// Problems met on the way: no optimum to refine, or the cheapest coarse
+    /// branch lost in a refinement.
+    pub warnings: Vec<String>,
+    /// Wall-clock seconds of the whole continuation.
+    pub seconds: f64,
+}
+
+/// Continuation from `coarse_nodes` to `spec.nodes`, grids doubling: the
+/// starts `starts(coarse)` (built on the coarse transcription) solved with
+/// `settings`, then the refinements. If no solve on some grid is optimal,
+/// nothing is left to refine: the starts `starts(fine)` are solved on the
+/// problem's own grid instead, with a warning. Fails only on bad data (like
+/// [`multistart::solve`]) or a `coarse_nodes` outside `3 ≤ coarse_nodes < N`.
+pub fn solve(
+    sys: &dyn System,
+    spec: &Spec,
+    settings: &Settings,
+    coarse_nodes: usize,
+    starts: impl Fn(&Dmoc<'_>) -> Vec<NamedStart>,
+) -> Result<Continuation, OcpError> {
+    let t0 = std::time::Instant::now();
+    // The problem's own transcription first, so that bad data is reported for it.
+    let own = Dmoc::new(sys, spec.clone())?;
+    if coarse_nodes < 3 || coarse_nodes >= spec.nodes {
+        return Err(OcpError::Continuation(format!(
+            "the coarse grid needs at least 3 nodes and fewer than the problem's N = {}; got {coarse_nodes}",
+            spec.nodes
+        )));
+    }
+    drop(own);
+    let at = |nodes: usize| Spec {
+        nodes,
+        ..spec.clone()
+    };
+    let coarse = Dmoc::new(sys, at(coarse_nodes))?;
+    let named = starts(&coarse);
+    let mut layout = coarse.layout().clone();
+    drop(coarse);
+    let mut ms = multistart::solve(sys, &at(coarse_nodes), settings, &named)?;
+    let mut levels = vec![Level {
+        nodes: coarse_nodes,
+        runs: ms.runs.clone(),
+    }];
+    let mut warnings = Vec::new();
+    let refine = Settings {
+        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
+        ..settings.clone()
+    };
+    let mut nodes = coarse_nodes;
+    let mut kept: Vec<(String, OcpResult)> = best_distinct(&named, &ms)
+        .into_iter()
+        .map(|(name, r)| (format!("{name} (N = {coarse_nodes})"), r))
+        .collect();
+    while nodes < spec.nodes {
+        if kept.is_empty() {
+            warnings.push(format!(
+                "no solve on the grid of N = {nodes} was optimal, so nothing was refined: every start was solved at N = {} instead",
+                spec.nodes
+            ));
+            let own = Dmoc::new(sys, spec.clone())?;
+            let named = starts(&own);
+            drop(own);
+            ms = multistart::solve(sys, spec, settings, &named)?;
+            levels.push(Level {
+                nodes: spec.nodes,
+                runs: ms.runs.clone(),
+            });
+            break;
+        }
+        nodes = (2 * nodes).min(spec.nodes);
+        let fine = Dmoc::new(sys, at(nodes))?;
+        let named: Vec<NamedStart> = kept
+            .iter()
+            .map(|(name, r)| refinement_start(&fine, &layout, name, r))
+            .collect();
+        layout = fine.layout().clone();
+        drop(fine);
+        ms = multistart::solve(sys, &at(nodes), &refine, &named)?;
+        // `named` is cheapest branch first: say so if that branch is lost.
+        if ms.runs[0].status != Status::Optimal && warnings.is_empty() {
+            warnings.push(format!(
+                "the refinement of the cheapest coarse branch ({}) ended {} at N = {nodes}; the optimum reported is a costlier branch's",
+                ms.runs[0].name, ms.runs[0].status
+            ));
+        }
+        levels.push(Level {
+            nodes,
+            runs: ms.runs.clone(),
+        });
+        kept = best_distinct(&named, &ms);
+    }
+    Ok(Continuation {
+        levels,
+        last: ms,
+        warnings,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}

@@ -659,11 +659,19 @@ fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_gues
     assert_eq!(names[11], "random-10");
     let a = multistart::solve(sys.as_ref(), &inst.spec, &inst.settings, &starts).unwrap();
     let b = multistart::solve(sys.as_ref(), &inst.spec, &inst.settings, &starts).unwrap();
-    for (ra, rb) in a.runs.iter().zip(&b.runs) {
+    for ((ra, rb), s) in a.runs.iter().zip(&b.runs).zip(&starts) {
         assert_eq!(
             (ra.status, ra.objective),
             (rb.status, rb.objective),
             "the same on every run"
+        );
+        // The starts share one KKT analysis; each solves bit for bit as alone.
+        let alone = ocp::solve(sys.as_ref(), &inst.spec, &inst.settings, &s.start).unwrap();
+        assert_eq!(
+            (ra.status, ra.objective.to_bits(), ra.iterations),
+            (alone.status, alone.objective.to_bits(), alone.iterations),
+            "{} in the multistart and alone",
+            s.name
         );
     }
     let best = a.best_result().expect("an optimum");

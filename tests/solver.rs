@@ -728,9 +728,9 @@ fn two_solves_give_the_same_bits() {
     }
 }
 
-/// A `Solver` keeps its KKT analysis between solves; a second solve of the
-/// same problem must give the same bits as a fresh solver ("the same input
-/// gives the same bits").
+/// A `Solver` keeps its KKT analysis between solves, and its clones share
+/// it; a second solve of the same problem, and a clone's, must give the same
+/// bits as a fresh solver ("the same input gives the same bits").
 #[test]
 fn a_reused_solver_gives_the_same_bits_as_a_fresh_one() {
     let mut failures = Vec::new();
@@ -755,6 +755,28 @@ fn a_reused_solver_gives_the_same_bits_as_a_fresh_one() {
             "{}: first solve of a new Solver",
             case.name
         );
+        // A clone of a prepared solver shares its analysis (one analysis for
+        // the starts of a multistart) and solves bit for bit like a fresh one.
+        let mut prepared = Solver::new(Settings::default());
+        prepared.prepare(nlp.as_ref()).expect("analysis");
+        let mut clone = prepared.clone();
+        assert!(
+            std::sync::Arc::ptr_eq(
+                prepared.analysis().expect("prepared"),
+                clone.analysis().expect("cloned")
+            ),
+            "{}: the clone has an analysis of its own",
+            case.name
+        );
+        let shared = clone
+            .solve(nlp.as_mut(), &Start::cold(case.x0.clone()))
+            .expect("solve");
+        if bits(&fresh.x) != bits(&shared.x) || fresh.iterations != shared.iterations {
+            failures.push(format!(
+                "{}: cloned solver: {} after {} iterations; fresh: {} after {}",
+                case.name, shared.status, shared.iterations, fresh.status, fresh.iterations
+            ));
+        }
         if bits(&first.x) != bits(&second.x) || first.iterations != second.iterations {
             failures.push(format!(
                 "{}: reused solver: {} after {} iterations, f = {:.10e}; fresh: {} after {} iterations, f = {:.10e}",

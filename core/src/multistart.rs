@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use crate::ocp::{self, OcpError, OcpResult, StartPoint};
 use crate::random::Xorshift;
-use crate::sqp::{Settings, Start, Status};
+use crate::sqp::{Settings, Solver, Start, Status};
 use crate::system::System;
 use crate::transcription::{Dmoc, Guess, Spec};
 
@@ -150,11 +150,19 @@ pub fn solve(
     starts: &[NamedStart],
 ) -> Result<Multistart, OcpError> {
     let t0 = std::time::Instant::now();
-    // Validate once, so that bad data is an error rather than N failed starts.
-    spec.validate(sys)?;
+    // Validate once, so that bad data is an error rather than N failed
+    // starts; and with several starts analyse the KKT structure once, for
+    // every start's solver (a single start analyses it in its own solve, and
+    // its `solve_seconds` count the analysis, like IPOPT's own time).
+    let mut solver = Solver::new(settings.clone());
+    let nlp = Dmoc::new(sys, spec.clone())?;
+    if starts.len() > 1 {
+        solver.prepare(&nlp)?;
+    }
+    drop(nlp);
     let outcomes: Vec<Result<OcpResult, OcpError>> = starts
         .par_iter()
-        .map(|s| ocp::solve(sys, spec, settings, &s.start))
+        .map(|s| ocp::solve_with(&mut solver.clone(), sys, spec, &s.start))
         .collect();
     let mut best: Option<usize> = None;
     for (i, o) in outcomes.iter().enumerate() {

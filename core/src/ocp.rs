@@ -7,7 +7,7 @@
 use std::io::Write;
 
 use crate::nlp::EvalError;
-use crate::sqp::{self, Settings, SolveResult, SqpError, Start, Status};
+use crate::sqp::{Settings, SolveResult, Solver, SqpError, Start, Status};
 use crate::system::System;
 use crate::transcription::{Dmoc, Guess, Spec, TranscriptionError};
 
@@ -125,12 +125,24 @@ pub fn solve(
     settings: &Settings,
     start: &StartPoint,
 ) -> Result<OcpResult, OcpError> {
+    solve_with(&mut Solver::new(settings.clone()), sys, spec, start)
+}
+
+/// [`solve`] with a given [`Solver`] and its settings: a solver that has
+/// solved (or [prepared](Solver::prepare) for) the same structure skips the
+/// KKT symbolic analysis.
+pub fn solve_with(
+    solver: &mut Solver,
+    sys: &dyn System,
+    spec: &Spec,
+    start: &StartPoint,
+) -> Result<OcpResult, OcpError> {
     let mut nlp = Dmoc::new(sys, spec.clone())?;
     let start = match start {
         StartPoint::Guess(g) => Start::cold(nlp.guess(*g, None)),
         StartPoint::Point(p) => p.clone(),
     };
-    let result = sqp::solve(&mut nlp, &start, settings)?;
+    let result = solver.solve(&mut nlp, &start)?;
     record(&mut nlp, result)
 }
 

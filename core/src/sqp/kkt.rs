@@ -9,8 +9,9 @@
 //! block structure, with a slot map from every Hessian and Jacobian value to
 //! its position, so each iteration only refills values. The symbolic
 //! analysis (a saddle-point-safe AMD ordering, elimination tree) of faer's supernodal `LDLᵀ` is
-//! done once per pattern; each iteration does one numeric factorization per
-//! trial regularization. The matrix handed to faer is stored already
+//! done once per pattern ([`KktSymbolic`], shared through an `Arc` by the
+//! [`Kkt`]s of every solve of that structure — the starts of a multistart);
+//! each iteration does one numeric factorization per trial regularization. The matrix handed to faer is stored already
 //! permuted (lower triangle of `P K Pᵀ`, a slot map from `K`'s pattern), so
 //! no factorization permutes it again (faer's per-factorization permutation
 //! took about a fifth of each factorization of the fish strike's `K`).
@@ -37,6 +38,8 @@ use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use std::sync::Arc;
+
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::nlp::Structure;
@@ -350,14 +353,27 @@ pub enum KktError {
     Symbolic(String),
 }
 
-/// A KKT matrix with its values, its symbolic analysis and its last factorization.
-pub struct Kkt {
+/// The part of [`Kkt`] that depends on the NLP's structure alone: the
+/// pattern of `K`, the elimination order and faer's symbolic `LDLᵀ` — the
+/// symbolic half of faer's symbolic/numeric split. Built once per structure
+/// ([`KktSymbolic::new`]) and shared, through an `Arc`, by every [`Kkt`] of
+/// that structure ([`Kkt::from_symbolic`]): the starts of a multistart
+/// factor their own values on one analysis.
+pub struct KktSymbolic {
     pattern: KktPattern,
     /// The elimination order: pivot `k` is row `fwd[k]` of `K`.
     fwd: Vec<usize>,
     /// `P K Pᵀ` (lower CSC): the matrix faer factors.
     permuted: PermutedPattern,
     symbolic: SymbolicCholesky<usize>,
+    /// Where faer stores the pivot `D_kk` of every column in `l_values`.
+    d_slots: Vec<usize>,
+}
+
+/// A KKT matrix with its values, its symbolic analysis and its last factorization.
+pub struct Kkt {
+    /// What depends on the structure alone (shared by solvers of one structure).
+    sym: Arc<KktSymbolic>,
     /// Values of `K` without regularization (upper CSC).
     base: Vec<f64>,
     /// The values pinning overwrote in the last assembly (the off-diagonal
@@ -373,7 +389,6 @@ pub struct Kkt {
     inv_diag: Vec<f64>,
     rhs: Vec<f64>,
     l_values: Vec<f64>,
-    d_slots: Vec<usize>,
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
     roles: Vec<RowRole>,
@@ -387,8 +402,8 @@ pub struct Kkt {
 impl std::fmt::Debug for Kkt {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Kkt")
-            .field("dim", &self.pattern.dim())
-            .field("nnz", &self.pattern.nnz())
+            .field("dim", &self.sym.pattern.dim())
+            .field("nnz", &self.sym.pattern.nnz())
             .finish()
     }
 }
@@ -575,9 +590,19 @@ impl PermutedPattern {
     }
 }
 
-impl Kkt {
-    /// Builds the pattern and its symbolic analysis (done once per problem structure).
-    pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Self, KktError> {
+impl std::fmt::Debug for KktSymbolic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("KktSymbolic")
+            .field("dim", &self.pattern.dim())
+            .field("nnz", &self.pattern.nnz())
+            .finish()
+    }
+}
+
+impl KktSymbolic {
+    /// Builds the pattern of `K` and its symbolic analysis for an NLP with
+    /// `n` variables, `m` constraints and `structure`.
+    pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Arc<Self>, KktError> {
         let pattern = KktPattern::new(n, m, structure);
         let dim = pattern.dim();
         let (fwd, inv) = saddle_point_ordering(&pattern)?;
@@ -616,26 +641,45 @@ impl Kkt {
                 slots
             }
         };
-        let factor_mem = MemBuffer::new(
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
-        );
-        let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let nnz = pattern.nnz();
-        let len_val = symbolic.len_val();
-        Ok(Kkt {
-            inv_diag: vec![0.0; pattern.n],
-            rhs: vec![0.0; dim],
+        Ok(Arc::new(KktSymbolic {
             pattern,
             fwd,
             permuted,
             symbolic,
+            d_slots,
+        }))
+    }
+
+    /// The pattern of `K`.
+    pub fn pattern(&self) -> &KktPattern {
+        &self.pattern
+    }
+}
+
+impl Kkt {
+    /// Builds the pattern and its symbolic analysis (done once per problem structure).
+    pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Self, KktError> {
+        Ok(Kkt::from_symbolic(KktSymbolic::new(n, m, structure)?))
+    }
+
+    /// A KKT system on an existing symbolic analysis, with buffers of its own.
+    pub fn from_symbolic(sym: Arc<KktSymbolic>) -> Self {
+        let symbolic = &sym.symbolic;
+        let factor_mem = MemBuffer::new(
+            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+        );
+        let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let (n, dim, nnz) = (sym.pattern.n, sym.pattern.dim(), sym.pattern.nnz());
+        let len_val = symbolic.len_val();
+        Kkt {
+            inv_diag: vec![0.0; n],
+            rhs: vec![0.0; dim],
             base: vec![0.0; nnz],
             unpinned: vec![0.0; nnz],
             scale: 1.0,
             values: vec![0.0; nnz],
             permuted_values: vec![0.0; nnz],
             l_values: vec![0.0; len_val],
-            d_slots,
             factor_mem,
             solve_mem,
             roles: vec![RowRole::Active; dim],
@@ -643,7 +687,13 @@ impl Kkt {
             last_delta_w: 0.0,
             delta_c: 0.0,
             delta_floor: 0.0,
-        })
+            sym,
+        }
+    }
+
+    /// The shared symbolic part.
+    pub fn symbolic(&self) -> &Arc<KktSymbolic> {
+        &self.sym
     }
 
     /// Sets the smallest `δ_w` the next factorizations try (0: try `δ_w = 0` first).
@@ -666,7 +716,7 @@ impl Kkt {
 
     /// The pattern.
     pub fn pattern(&self) -> &KktPattern {
-        &self.pattern
+        &self.sym.pattern
     }
 
     /// The row roles of the last assembly.
@@ -689,7 +739,7 @@ impl Kkt {
     /// pinned in the last assembly.
     pub fn unpinned_column(&self, i: usize, out: &mut Vec<(usize, f64)>) -> f64 {
         debug_assert_eq!(self.roles[i], RowRole::Pinned);
-        let p = &self.pattern;
+        let p = &self.sym.pattern;
         out.clear();
         let range = p.touch_ptr[i]..p.touch_ptr[i + 1];
         for (&s, &j) in p.touching[range.clone()].iter().zip(&p.touch_other[range]) {
@@ -701,7 +751,7 @@ impl Kkt {
     /// Refactors the last assembly with the given regularization (no inertia
     /// control); whether its inertia is `(n, m, 0)`.
     pub fn factor_at(&mut self, delta_w: f64, delta_c: f64, settings: &InertiaSettings) -> bool {
-        let (n, m) = (self.pattern.n, self.pattern.m);
+        let (n, m) = (self.sym.pattern.n, self.sym.pattern.m);
         let i = self.factor(delta_w, delta_c, settings.tiny_pivot);
         self.factored = i.positive == n && i.negative == m && i.tiny == 0;
         self.factored
@@ -709,7 +759,7 @@ impl Kkt {
 
     /// Refills `K` from Hessian and Jacobian values (NLP structure order) and the row roles.
     pub fn assemble(&mut self, hess: &[f64], jac: &[f64], roles: &[RowRole]) {
-        let p = &self.pattern;
+        let p = &self.sym.pattern;
         self.base.fill(0.0);
         for (v, &s) in hess.iter().zip(&p.hess_slot) {
             if s != NONE {
@@ -743,7 +793,7 @@ impl Kkt {
 
     fn factor(&mut self, delta_w: f64, delta_c: f64, tiny_pivot: f64) -> Inertia {
         self.delta_c = delta_c;
-        let p = &self.pattern;
+        let p = &self.sym.pattern;
         self.values.copy_from_slice(&self.base);
         for i in 0..p.dim() {
             if self.roles[i] == RowRole::Active {
@@ -756,14 +806,14 @@ impl Kkt {
             }
         }
         let dim = p.dim();
-        for (v, &s) in self.values.iter().zip(&self.permuted.slot) {
+        for (v, &s) in self.values.iter().zip(&self.sym.permuted.slot) {
             self.permuted_values[s] = *v;
         }
-        let a = SparseColMatRef::new(self.permuted.symbolic(dim), &self.permuted_values);
+        let a = SparseColMatRef::new(self.sym.permuted.symbolic(dim), &self.permuted_values);
         // The scale of `K` without regularization: a large `δ_w` must not
         // make the (correctly signed, small) constraint pivots look singular.
         let scale = self.scale;
-        let result = self.symbolic.factorize_numeric_ldlt(
+        let result = self.sym.symbolic.factorize_numeric_ldlt(
             &mut self.l_values,
             a,
             Side::Lower,
@@ -795,7 +845,7 @@ impl Kkt {
         } else {
             f64::INFINITY
         };
-        let (n, p) = (self.pattern.n, &self.pattern);
+        let (n, p) = (self.sym.pattern.n, &self.sym.pattern);
         let mut inertia = Inertia {
             positive: 0,
             negative: 0,
@@ -805,7 +855,7 @@ impl Kkt {
             *inv = 1.0 / (self.values[s].abs() + floor);
         }
         // Pivot `k` belongs to row `fwd[k]` of `K`.
-        for (&s, &row) in self.d_slots.iter().zip(&self.fwd) {
+        for (&s, &row) in self.sym.d_slots.iter().zip(&self.sym.fwd) {
             let d = self.l_values[s];
             let tiny = if row < n {
                 zero.min(cap)
@@ -835,7 +885,7 @@ impl Kkt {
         &mut self,
         settings: &InertiaSettings,
     ) -> Result<Regularization, KktError> {
-        let (n, m) = (self.pattern.n, self.pattern.m);
+        let (n, m) = (self.sym.pattern.n, self.sym.pattern.m);
         let mut factorizations = 1;
         let mut delta_c = 0.0;
         let tp = settings.tiny_pivot;
@@ -909,7 +959,7 @@ impl Kkt {
 
     /// `y = K x` with the values as factored (regularization included).
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
-        let p = &self.pattern;
+        let p = &self.sym.pattern;
         let dim = p.dim();
         let (x, y) = (&x[..dim], &mut y[..dim]);
         y.fill(0.0);
@@ -970,7 +1020,7 @@ impl Kkt {
     fn multiply_unregularized_c(&self, x: &[f64], y: &mut [f64]) {
         self.multiply(x, y);
         if self.delta_c > 0.0 {
-            let p = &self.pattern;
+            let p = &self.sym.pattern;
             for i in p.n..p.dim() {
                 if self.roles[i] == RowRole::Active {
                     y[i] += self.delta_c * x[i];
@@ -981,13 +1031,13 @@ impl Kkt {
 
     fn solve_raw(&mut self, b: &mut [f64]) {
         let dim = b.len();
-        for (r, &i) in self.rhs.iter_mut().zip(&self.fwd) {
+        for (r, &i) in self.rhs.iter_mut().zip(&self.sym.fwd) {
             *r = b[i];
         }
-        let ldlt = LdltRef::<usize, f64>::new(&self.symbolic, &self.l_values);
+        let ldlt = LdltRef::<usize, f64>::new(&self.sym.symbolic, &self.l_values);
         let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, dim, 1);
         ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_mem));
-        for (r, &i) in self.rhs.iter().zip(&self.fwd) {
+        for (r, &i) in self.rhs.iter().zip(&self.sym.fwd) {
             b[i] = *r;
         }
     }

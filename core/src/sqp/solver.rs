@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use crate::nlp::{Nlp, Structure};
 
-use super::kkt::Kkt;
+use std::sync::Arc;
+
+use super::kkt::{Kkt, KktSymbolic};
 use super::line_search::{
     self, Merit, above_noise, armijo, directional_derivative, update_penalty, violation_noise,
 };
@@ -48,11 +50,36 @@ impl Start {
 }
 
 /// A reusable solver: keeps the KKT symbolic analysis between solves of
-/// problems with the same structure (sweeps of neighbouring instances).
+/// problems with the same structure (sweeps of neighbouring instances). A
+/// clone shares that analysis and has buffers of its own, so parallel solves
+/// of one structure analyse it once ([`Solver::prepare`], then a clone per
+/// solve).
 pub struct Solver {
     /// The settings every solve uses.
     pub settings: Settings,
-    cache: Option<(usize, usize, Structure, Kkt)>,
+    cache: Option<Cached>,
+}
+
+/// The KKT system a [`Solver`] keeps, with the structure it was built for.
+struct Cached {
+    n: usize,
+    m: usize,
+    structure: Arc<Structure>,
+    kkt: Kkt,
+}
+
+impl Clone for Solver {
+    fn clone(&self) -> Self {
+        Solver {
+            settings: self.settings.clone(),
+            cache: self.cache.as_ref().map(|c| Cached {
+                n: c.n,
+                m: c.m,
+                structure: Arc::clone(&c.structure),
+                kkt: Kkt::from_symbolic(Arc::clone(c.kkt.symbolic())),
+            }),
+        }
+    }
 }
 
 impl std::fmt::Debug for Solver {
@@ -81,19 +108,46 @@ impl Solver {
         }
     }
 
-    fn kkt_for(&mut self, model: &Model) -> Result<Kkt, SqpError> {
-        if let Some((n, m, s, _)) = &self.cache
-            && *n == model.n
-            && *m == model.m
-            && *s == model.structure
+    /// Builds the KKT symbolic analysis for `nlp`'s structure now, so that
+    /// clones of this solver share it.
+    pub fn prepare(&mut self, nlp: &dyn Nlp) -> Result<(), SqpError> {
+        let (n, m, structure) = (nlp.num_variables(), nlp.num_constraints(), nlp.structure());
+        let cached = self
+            .cache
+            .as_ref()
+            .is_some_and(|c| c.n == n && c.m == m && *c.structure == structure);
+        if !cached {
+            let kkt = Kkt::new(n, m, &structure)?;
+            self.cache = Some(Cached {
+                n,
+                m,
+                structure: Arc::new(structure),
+                kkt,
+            });
+        }
+        Ok(())
+    }
+
+    /// The KKT symbolic analysis this solver keeps (and its clones share), if any.
+    pub fn analysis(&self) -> Option<&Arc<KktSymbolic>> {
+        self.cache.as_ref().map(|c| c.kkt.symbolic())
+    }
+
+    /// The kept KKT system if it fits `model`'s structure, else a new one.
+    fn kkt_for(&mut self, model: &Model) -> Result<(Arc<Structure>, Kkt), SqpError> {
+        if let Some(c) = self.cache.take()
+            && c.n == model.n
+            && c.m == model.m
+            && *c.structure == model.structure
         {
-            let (_, _, _, mut kkt) = self.cache.take().expect("checked");
+            let mut kkt = c.kkt;
             // A reused factorization must not remember the last solve's
             // regularization: the same input gives the same bits.
             kkt.reset();
-            return Ok(kkt);
+            return Ok((c.structure, kkt));
         }
-        Ok(Kkt::new(model.n, model.m, &model.structure)?)
+        let kkt = Kkt::new(model.n, model.m, &model.structure)?;
+        Ok((Arc::new(model.structure.clone()), kkt))
     }
 
     /// Solves `nlp` from `start`.
@@ -143,7 +197,7 @@ impl Solver {
             }
             None => vec![0.0; n],
         };
-        let mut kkt = self.kkt_for(&model)?;
+        let (structure, mut kkt) = self.kkt_for(&model)?;
         let mut pt = model.new_point(x0);
         pt.f = model.eval_fc(&pt.x, &mut pt.c)?;
         model.eval_derivatives(&mut pt, &lambda)?;
@@ -382,8 +436,12 @@ impl Solver {
             log,
             message,
         };
-        let structure = model.structure.clone();
-        self.cache = Some((n, m, structure, kkt));
+        self.cache = Some(Cached {
+            n,
+            m,
+            structure,
+            kkt,
+        });
         Ok(result)
     }
 }

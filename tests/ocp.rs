@@ -814,3 +814,47 @@ fn a_refinement_start_is_the_coarse_optimum_resampled_with_its_multipliers() {
     assert_eq!(lambda.len(), l.num_constraints());
     assert!(lambda.iter().all(|v| v.is_finite()) && lambda.iter().any(|v| *v != 0.0));
 }
+
+#[test]
+fn a_continuation_without_a_coarse_optimum_solves_its_starts_on_the_fine_grid_and_says_so() {
+    use dmoc::continuation;
+    use dmoc::multistart;
+    // Two iterations are too few for any start: nothing to refine.
+    let (sys, inst) = shipped("pendulum");
+    let spec = Spec {
+        nodes: 120,
+        ..inst.spec.clone()
+    };
+    let settings = Settings {
+        max_iterations: 2,
+        ..inst.settings.clone()
+    };
+    let c = continuation::solve(sys.as_ref(), &spec, &settings, 30, |nlp| {
+        multistart::generic_starts(nlp, Guess::Linear, 2)
+    })
+    .unwrap();
+    let nodes: Vec<usize> = c.levels.iter().map(|l| l.nodes).collect();
+    assert_eq!(nodes, [30, 120]);
+    assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
+    assert!(
+        c.warnings[0].contains("no solve on the grid of N = 30 was optimal"),
+        "{}",
+        c.warnings[0]
+    );
+    assert!(c.last.best.is_none());
+    for r in c.last.results.iter().flatten() {
+        assert_eq!(r.status, Status::IterationLimit);
+        assert_eq!(
+            r.t.len(),
+            120,
+            "the fallback solves on the problem's own grid"
+        );
+    }
+    // A coarse grid as fine as the problem's is refused, naming both.
+    let err = continuation::solve(sys.as_ref(), &spec, &settings, 120, |nlp| {
+        multistart::generic_starts(nlp, Guess::Linear, 1)
+    })
+    .unwrap_err();
+    assert!(matches!(err, OcpError::Continuation(_)), "{err}");
+    assert!(err.to_string().contains("N = 120; got 120"), "{err}");
+}

@@ -710,8 +710,8 @@ fn a_continuation_in_n_stays_on_its_branches_whose_costs_converge_at_second_orde
         multistart::generic_starts(nlp, Guess::Linear, 4)
     })
     .unwrap();
-    let nodes: Vec<usize> = c.levels.iter().map(|l| l.nodes).collect();
-    assert_eq!(nodes, [40, 80, 160, 320]);
+    let nodes: Vec<(usize, bool)> = c.levels.iter().map(|l| (l.nodes, l.refined)).collect();
+    assert_eq!(nodes, [(40, false), (80, true), (160, true), (320, true)]);
     assert!(c.warnings.is_empty(), "{:?}", c.warnings);
     // Each branch by the name of its coarse start: its cost on every grid.
     for name in ["linear", "quadratic"] {
@@ -833,8 +833,8 @@ fn a_continuation_without_a_coarse_optimum_solves_its_starts_on_the_fine_grid_an
         multistart::generic_starts(nlp, Guess::Linear, 2)
     })
     .unwrap();
-    let nodes: Vec<usize> = c.levels.iter().map(|l| l.nodes).collect();
-    assert_eq!(nodes, [30, 120]);
+    let nodes: Vec<(usize, bool)> = c.levels.iter().map(|l| (l.nodes, l.refined)).collect();
+    assert_eq!(nodes, [(30, false), (120, false)]);
     assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
     assert!(
         c.warnings[0].contains("no solve on the grid of N = 30 was optimal"),

@@ -93,7 +93,11 @@ pub fn refinement_start(
 pub struct Level {
     /// `N` of this grid.
     pub nodes: usize,
-    /// The solves on it: the starts on the coarse grid, the refinements after.
+    /// Whether its solves refine the optima of the grid before (else they
+    /// are the starts themselves: on the coarse grid, or on the problem's
+    /// own grid when nothing could be refined).
+    pub refined: bool,
+    /// The solves on it.
     pub runs: Vec<StartRun>,
 }
 
@@ -145,6 +149,7 @@ pub fn solve(
     let mut ms = multistart::solve(sys, &at(coarse_nodes), settings, &named)?;
     let mut levels = vec![Level {
         nodes: coarse_nodes,
+        refined: false,
         runs: ms.runs.clone(),
     }];
     let mut warnings = Vec::new();
@@ -169,6 +174,7 @@ pub fn solve(
             ms = multistart::solve(sys, spec, settings, &named)?;
             levels.push(Level {
                 nodes: spec.nodes,
+                refined: false,
                 runs: ms.runs.clone(),
             });
             break;
@@ -191,6 +197,7 @@ pub fn solve(
         }
         levels.push(Level {
             nodes,
+            refined: true,
             runs: ms.runs.clone(),
         });
         kept = best_distinct(&named, &ms);

@@ -195,16 +195,17 @@ fn continued(
     let c = continuation::solve(sys, &inst.spec, &inst.settings, coarse_nodes, |nlp| {
         multistart::generic_starts(nlp, guess, k)
     })?;
-    for (i, level) in c.levels.iter().enumerate() {
-        let what = if i == 0 { "starts" } else { "refinements" };
-        say!("N = {}: {} {what}", level.nodes, level.runs.len());
+    let what = |l: &continuation::Level| if l.refined { "refinements" } else { "starts" };
+    for level in &c.levels {
+        say!("N = {}: {} {}", level.nodes, level.runs.len(), what(level));
         for run in &level.runs {
             say!("{}", start_line(run));
         }
     }
     say!(
-        "best of {} refinements at N = {}: reached by {} ({:.1} ms in all)",
+        "best of {} {} at N = {}: reached by {} ({:.1} ms in all)",
         c.last.runs.len(),
+        c.levels.last().map_or("starts", what),
         inst.spec.nodes,
         c.last.reached_best(),
         1e3 * c.seconds

@@ -837,7 +837,8 @@ fn a_continuation_without_a_coarse_optimum_solves_its_starts_on_the_fine_grid_an
     assert_eq!(nodes, [(30, false), (120, false)]);
     assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
     assert!(
-        c.warnings[0].contains("no solve on the grid of N = 30 was optimal"),
+        c.warnings[0]
+            .contains("no solve on the grid of N = 30 was optimal, so nothing was refined further"),
         "{}",
         c.warnings[0]
     );

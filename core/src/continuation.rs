@@ -106,7 +106,8 @@ pub struct Level {
 pub struct Continuation {
     /// Every grid, coarsest first; the last is the problem's own `N`.
     pub levels: Vec<Level>,
-    /// The refinements on the problem's own grid (its best is the answer).
+    /// The solves on the problem's own grid — the refinements, or the starts
+    /// when nothing could be refined; its best is the answer.
     pub last: Multistart,
     /// Problems met on the way: no optimum to refine, or the cheapest coarse
     /// branch lost in a refinement.
@@ -117,9 +118,10 @@ pub struct Continuation {
 
 /// Continuation from `coarse_nodes` to `spec.nodes`, grids doubling: the
 /// starts `starts(coarse)` (built on the coarse transcription) solved with
-/// `settings`, then the refinements. If no solve on some grid is optimal,
-/// nothing is left to refine: the starts `starts(fine)` are solved on the
-/// problem's own grid instead, with a warning. Fails only on bad data (like
+/// `settings`, then the refinements. If no solve on some grid is optimal
+/// (the last one included), nothing is left to refine: the starts
+/// `starts(fine)` are solved on the problem's own grid instead, with a
+/// warning. Fails only on bad data (like
 /// [`multistart::solve`]) or a `coarse_nodes` outside `3 ≤ coarse_nodes < N`.
 pub fn solve(
     sys: &dyn System,
@@ -164,19 +166,6 @@ pub fn solve(
         .collect();
     while nodes < spec.nodes {
         if kept.is_empty() {
-            warnings.push(format!(
-                "no solve on the grid of N = {nodes} was optimal, so nothing was refined: every start was solved at N = {} instead",
-                spec.nodes
-            ));
-            let own = Dmoc::new(sys, spec.clone())?;
-            let named = starts(&own);
-            drop(own);
-            ms = multistart::solve(sys, spec, settings, &named)?;
-            levels.push(Level {
-                nodes: spec.nodes,
-                refined: false,
-                runs: ms.runs.clone(),
-            });
             break;
         }
         nodes = (2 * nodes).min(spec.nodes);
@@ -201,6 +190,23 @@ pub fn solve(
             runs: ms.runs.clone(),
         });
         kept = best_distinct(&named, &ms);
+    }
+    if kept.is_empty() {
+        // Nothing optimal to refine (on the coarse grid, or no refinement
+        // on some grid converged): the starts on the problem's own grid.
+        warnings.push(format!(
+            "no solve on the grid of N = {nodes} was optimal, so nothing was refined further: every start was solved at N = {} instead",
+            spec.nodes
+        ));
+        let own = Dmoc::new(sys, spec.clone())?;
+        let named = starts(&own);
+        drop(own);
+        ms = multistart::solve(sys, spec, settings, &named)?;
+        levels.push(Level {
+            nodes: spec.nodes,
+            refined: false,
+            runs: ms.runs.clone(),
+        });
     }
     Ok(Continuation {
         levels,

@@ -154,12 +154,11 @@ pub fn solve(
     // starts; and with several starts analyse the KKT structure once, for
     // every start's solver (a single start analyses it in its own solve, and
     // its `solve_seconds` count the analysis, like IPOPT's own time).
+    spec.validate(sys)?;
     let mut solver = Solver::new(settings.clone());
-    let nlp = Dmoc::new(sys, spec.clone())?;
     if starts.len() > 1 {
-        solver.prepare(&nlp)?;
+        solver.prepare(&Dmoc::new(sys, spec.clone())?)?;
     }
-    drop(nlp);
     let outcomes: Vec<Result<OcpResult, OcpError>> = starts
         .par_iter()
         .map(|s| ocp::solve_with(&mut solver.clone(), sys, spec, &s.start))

@@ -3,11 +3,10 @@
 //! See the module header of [`crate::sqp`] for the method; this file holds
 //! the loop and the bookkeeping of multipliers, the working set and the log.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::nlp::{Nlp, Structure};
-
-use std::sync::Arc;
 
 use super::kkt::{Kkt, KktSymbolic};
 use super::line_search::{

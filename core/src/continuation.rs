@@ -11,9 +11,8 @@
 //! from a grid half as fine starts close to its branch's optimum and
 //! converges in a few iterations; one that wanders off is cut by the limit.
 //!
-//! What does not live here: which starts to solve on the coarse grid (see
-//! [`crate::multistart`], and the fish's own continuation, which seeds its
-//! refinements from its own trajectory starts).
+//! What does not live here: which starts to solve (see [`crate::multistart`],
+//! and the fish's own, which it hands to [`solve_with`]).
 
 use crate::multistart::{self, Multistart, NamedStart, StartRun};
 use crate::ocp::{OcpError, OcpResult, StartPoint};
@@ -118,11 +117,11 @@ pub struct Continuation {
 
 /// Continuation from `coarse_nodes` to `spec.nodes`, grids doubling: the
 /// starts `starts(coarse)` (built on the coarse transcription) solved with
-/// `settings`, then the refinements. If no solve on some grid is optimal
-/// (the last one included), nothing is left to refine: the starts
-/// `starts(fine)` are solved on the problem's own grid instead, with a
-/// warning. Fails only on bad data (like
-/// [`multistart::solve`]) or a `coarse_nodes` outside `3 ≤ coarse_nodes < N`.
+/// `settings`, then the refinements ([`refinement_start`]). If no solve on
+/// some grid is optimal (the last one included), nothing is left to refine:
+/// the starts `starts(fine)` are solved on the problem's own grid instead,
+/// with a warning. Fails only on bad data (like [`multistart::solve`]) or a
+/// `coarse_nodes` outside `3 ≤ coarse_nodes < N`.
 pub fn solve(
     sys: &dyn System,
     spec: &Spec,
@@ -130,22 +129,45 @@ pub fn solve(
     coarse_nodes: usize,
     starts: impl Fn(&Dmoc<'_>) -> Vec<NamedStart>,
 ) -> Result<Continuation, OcpError> {
+    solve_with(
+        sys,
+        spec,
+        settings,
+        coarse_nodes,
+        |nlp| Ok(starts(nlp)),
+        |fine, layout, name, coarse| Ok(refinement_start(fine, layout, name, coarse)),
+    )
+}
+
+/// [`solve`] with the refinement starts built by `refinement(fine,
+/// coarse_layout, name, coarse_optimum)` and fallible start builders (a
+/// problem's own starts, such as the fish's, which seed some starts by
+/// solving other problems first).
+pub fn solve_with<E: From<OcpError>>(
+    sys: &dyn System,
+    spec: &Spec,
+    settings: &Settings,
+    coarse_nodes: usize,
+    starts: impl Fn(&Dmoc<'_>) -> Result<Vec<NamedStart>, E>,
+    refinement: impl Fn(&Dmoc<'_>, &Layout, &str, &OcpResult) -> Result<NamedStart, E>,
+) -> Result<Continuation, E> {
     let t0 = std::time::Instant::now();
     // The problem's own transcription first, so that bad data is reported for it.
-    let own = Dmoc::new(sys, spec.clone())?;
+    let own = Dmoc::new(sys, spec.clone()).map_err(OcpError::from)?;
     if coarse_nodes < 3 || coarse_nodes >= spec.nodes {
         return Err(OcpError::Continuation(format!(
             "the coarse grid needs at least 3 nodes and fewer than the problem's N = {}; got {coarse_nodes}",
             spec.nodes
-        )));
+        ))
+        .into());
     }
     drop(own);
     let at = |nodes: usize| Spec {
         nodes,
         ..spec.clone()
     };
-    let coarse = Dmoc::new(sys, at(coarse_nodes))?;
-    let named = starts(&coarse);
+    let coarse = Dmoc::new(sys, at(coarse_nodes)).map_err(OcpError::from)?;
+    let named = starts(&coarse)?;
     let mut layout = coarse.layout().clone();
     drop(coarse);
     let mut ms = multistart::solve(sys, &at(coarse_nodes), settings, &named)?;
@@ -164,23 +186,20 @@ pub fn solve(
         .into_iter()
         .map(|(name, r)| (format!("{name} (N = {coarse_nodes})"), r))
         .collect();
-    while nodes < spec.nodes {
-        if kept.is_empty() {
-            break;
-        }
+    while nodes < spec.nodes && !kept.is_empty() {
         nodes = (2 * nodes).min(spec.nodes);
-        let fine = Dmoc::new(sys, at(nodes))?;
-        let named: Vec<NamedStart> = kept
+        let fine = Dmoc::new(sys, at(nodes)).map_err(OcpError::from)?;
+        let named = kept
             .iter()
-            .map(|(name, r)| refinement_start(&fine, &layout, name, r))
-            .collect();
+            .map(|(name, r)| refinement(&fine, &layout, name, r))
+            .collect::<Result<Vec<NamedStart>, E>>()?;
         layout = fine.layout().clone();
         drop(fine);
         ms = multistart::solve(sys, &at(nodes), &refine, &named)?;
         // `named` is cheapest branch first: say so if that branch is lost.
         if ms.runs[0].status != Status::Optimal && warnings.is_empty() {
             warnings.push(format!(
-                "the refinement of the cheapest coarse branch ({}) ended {} at N = {nodes}; the optimum reported is a costlier branch's",
+                "the refinement of the cheapest coarse branch ({}) ended {} at N = {nodes}; the optimum reported is a costlier branch's (a multistart on the fine grid itself would tell)",
                 ms.runs[0].name, ms.runs[0].status
             ));
         }
@@ -198,8 +217,8 @@ pub fn solve(
             "no solve on the grid of N = {nodes} was optimal, so nothing was refined further: every start was solved at N = {} instead",
             spec.nodes
         ));
-        let own = Dmoc::new(sys, spec.clone())?;
-        let named = starts(&own);
+        let own = Dmoc::new(sys, spec.clone()).map_err(OcpError::from)?;
+        let named = starts(&own)?;
         drop(own);
         ms = multistart::solve(sys, spec, settings, &named)?;
         levels.push(Level {

@@ -24,7 +24,6 @@
 use std::f64::consts::PI;
 
 use dmoc_core::Real;
-use dmoc_core::continuation::best_distinct;
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc_core::rotation::euler_xyz;
@@ -469,8 +468,8 @@ pub fn solve(
         }
         return continuation(inst, *k, settings);
     }
-    let (named, ms) = solve_all(inst, starts, settings)?;
-    report(inst, &named, ms, t0)
+    let ms = solve_all(inst, starts, settings)?;
+    report(inst, ms, t0)
 }
 
 /// The named starts of `starts` on `inst` (those of the multistart for
@@ -546,7 +545,8 @@ fn named_starts(
 /// refined on grids of twice as many nodes at a time up to the instance's
 /// (40 → 80 → 160, ...), the best distinct optima of each grid carried to the
 /// next, trajectory and multipliers: a refinement from a grid half as fine
-/// starts close to its branch's optimum. Measured on the reference instance and random ones of every kind
+/// starts close to its branch's optimum ([`dmoc_core::continuation`], with
+/// the fish's own starts). Measured on the reference instance and random ones of every kind
 /// at N = 80 and 160 (BENCHMARKS.md, "Continuation in N").
 fn continuation(
     inst: &FishInstance,
@@ -554,102 +554,55 @@ fn continuation(
     settings: &Settings,
 ) -> Result<StrikeResult, FishError> {
     let t0 = std::time::Instant::now();
-    // The instance's own transcription first, so that bad data is reported for it.
     let sys = build_system(inst)?;
-    drop(Dmoc::new(sys.as_ref(), inst.spec.clone())?);
-    let (named, ms) = solve_all(
-        &inst.with_nodes(COARSE_NODES),
-        &Starts::Multistart(k),
+    let c = dmoc_core::continuation::solve_with(
+        sys.as_ref(),
+        &inst.spec,
         settings,
-    )?;
-    let mut kept: Vec<(String, OcpResult)> = best_distinct(&named, &ms)
-        .into_iter()
-        .map(|(name, r)| (format!("{name} (N = {COARSE_NODES})"), r))
-        .collect();
-    // A refinement that stays on its branch converges in a few iterations;
-    // one that wanders off it is cut.
-    let refine = Settings {
-        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
-        ..settings.clone()
-    };
-    let mut nodes = COARSE_NODES;
-    let mut lost = None;
-    // The layout the kept optima were solved on.
-    let mut coarse_layout = Dmoc::new(sys.as_ref(), inst.with_nodes(COARSE_NODES).spec.clone())?
-        .layout()
-        .clone();
-    loop {
-        if kept.is_empty() {
-            // Nothing to continue from: every start on the fine grid.
-            return fine_multistart(inst, k, settings, t0);
-        }
-        nodes = (2 * nodes).min(inst.spec.nodes);
-        let level = inst.with_nodes(nodes);
-        let nlp = Dmoc::new(sys.as_ref(), level.spec.clone())?;
+        COARSE_NODES,
+        |nlp| {
+            let level = inst.with_nodes(nlp.layout().nodes);
+            named_starts(&level, nlp, &Starts::Multistart(k), settings)
+        },
         // The coarse multipliers come along: started with zero multipliers
         // (`H_qq = 0`) a head-only refinement to N = 320 failed at its first
         // step, and others took up to the iteration limit instead of 5–8
         // iterations (BENCHMARKS.md, "Continuation in N").
-        let named = kept
-            .iter()
-            .map(|(name, r)| {
-                let mut start =
-                    trajectory_start(&level, &nlp, name, &TrajectoryGuess::of(r), false)?;
-                if let StartPoint::Point(p) = &mut start.start {
-                    p.lambda = nlp.layout().carry_multipliers(&coarse_layout, &r.lambda);
-                }
-                Ok(start)
-            })
-            .collect::<Result<Vec<_>, FishError>>()?;
-        coarse_layout = nlp.layout().clone();
-        drop(nlp);
-        let ms = multistart::solve(sys.as_ref(), &level.spec, &refine, &named)?;
-        // `named` is cheapest branch first: say so if that branch is lost.
-        if lost.is_none() && ms.runs[0].status != Status::Optimal {
-            lost = Some(format!(
-                "the refinement of the cheapest coarse branch ({}) ended {} at N = {nodes}; the optimum reported is a costlier branch's — --no-continuation solves every start at N = {}",
-                ms.runs[0].name, ms.runs[0].status, inst.spec.nodes
-            ));
-        }
-        if nodes == inst.spec.nodes && ms.best.is_some() {
-            let mut r = report(inst, &named, ms, t0)?;
-            r.warnings.extend(lost);
-            return Ok(r);
-        }
-        kept = best_distinct(&named, &ms);
-    }
-}
-
-/// The plain multistart on the fine grid, timed from `t0` (the coarse attempt included).
-fn fine_multistart(
-    inst: &FishInstance,
-    k: usize,
-    settings: &Settings,
-    t0: std::time::Instant,
-) -> Result<StrikeResult, FishError> {
-    let mut r = solve(inst, &Starts::Multistart(k), settings)?;
-    r.total_seconds = t0.elapsed().as_secs_f64();
+        |fine, coarse_layout, name, r| {
+            let level = inst.with_nodes(fine.layout().nodes);
+            let mut start = trajectory_start(&level, fine, name, &TrajectoryGuess::of(r), false)?;
+            if let StartPoint::Point(p) = &mut start.start {
+                p.lambda = fine.layout().carry_multipliers(coarse_layout, &r.lambda);
+            }
+            Ok(start)
+        },
+    )?;
+    let mut r = report(inst, c.last, t0)?;
+    r.warnings.extend(c.warnings);
     Ok(r)
 }
 
-/// Every start of `starts` solved: the named starts and their outcomes.
+/// Every start of `starts` solved, in parallel.
 fn solve_all(
     inst: &FishInstance,
     starts: &Starts,
     settings: &Settings,
-) -> Result<(Vec<NamedStart>, multistart::Multistart), FishError> {
+) -> Result<multistart::Multistart, FishError> {
     let sys = build_system(inst)?;
     let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
     let named = named_starts(inst, &nlp, starts, settings)?;
     drop(nlp);
-    let ms = multistart::solve(sys.as_ref(), &inst.spec, settings, &named)?;
-    Ok((named, ms))
+    Ok(multistart::solve(
+        sys.as_ref(),
+        &inst.spec,
+        settings,
+        &named,
+    )?)
 }
 
 /// The best result of a multistart, as a [`StrikeResult`].
 fn report(
     inst: &FishInstance,
-    named: &[NamedStart],
     ms: multistart::Multistart,
     t0: std::time::Instant,
 ) -> Result<StrikeResult, FishError> {
@@ -670,7 +623,7 @@ fn report(
                 inst,
                 r.clone(),
                 ms.runs.clone(),
-                &named[i].name,
+                &ms.runs[i].name,
                 0,
                 t0.elapsed().as_secs_f64(),
             )),
@@ -684,11 +637,12 @@ fn report(
         };
     };
     let best = ms.results[best_idx].clone().expect("best is a result");
+    let name = ms.runs[best_idx].name.clone();
     Ok(record(
         inst,
         best,
         ms.runs,
-        &named[best_idx].name,
+        &name,
         reached_best,
         t0.elapsed().as_secs_f64(),
     ))

@@ -131,7 +131,9 @@ fn d1_d2(b: &Body, q0: &[f64; 6], q1: &[f64; 6], h: f64) -> ([f64; 6], [f64; 6])
     )
 }
 
-/// The largest violation of spec §4–§5 by a trajectory, and its cost C_d.
+/// The largest violation of spec §4–§5 by a trajectory (the discrete
+/// equations, start and terminal conditions of every variant, the grid, the
+/// pitch bound, the actuation), and its cost C_d; asserts the objective.
 fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
     let b = &inst.body;
     let s = &inst.spec;
@@ -149,14 +151,7 @@ fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
     let mut worst = 0.0f64;
     let qi: [f64; 6] = std::array::from_fn(|i| s.start_q[i]);
     let vi: [f64; 6] = std::array::from_fn(|i| s.start_qdot[i]);
-    let p_start: [f64; 6] = std::array::from_fn(|i| {
-        d4_step(
-            &|y| lagrangian(b, &qi, y),
-            &vi,
-            i,
-            0.5 * (1.0 + vi[i].abs()),
-        )
-    });
+    let p_start = momentum(b, &qi, &vi);
     let stages: Vec<_> = (0..n - 1).map(|k| d1_d2(b, &q[k], &q[k + 1], h)).collect();
     for i in 0..6 {
         worst = worst.max((p_start[i] + stages[0].0[i] + fpm(0, i)).abs()); // (A14)
@@ -171,16 +166,51 @@ fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
                 worst.max((stages[k - 1].1[i] + stages[k].0[i] + fpm(k - 1, i) + fpm(k, i)).abs()); // (A13)
         }
     }
+    // The end (A15): with q̇_F prescribed, −p(q_{N−1}, q̇_F) + D2 L_d(q_{N−2},
+    // q_{N−1}) + f⁺_{N−2} = 0; free, the same equation defines the final
+    // momentum, and the reported final velocity must be the one it recovers.
+    let v_end: [f64; 6] = std::array::from_fn(|i| s.end_qdot[i].unwrap_or(r.best.final_qdot[i]));
+    let p_end = momentum(b, &q[n - 1], &v_end);
+    for (i, p) in p_end.iter().enumerate() {
+        worst = worst.max((-p + stages[n - 2].1[i] + fpm(n - 2, i)).abs());
+        if let Some(v) = s.end_qdot[i] {
+            worst = worst.max((r.best.final_qdot[i] - v).abs());
+        }
+    }
+    // A head-only terminal: the nose b_{N−1} + R_{N−1} (l1, 0, 0)ᵀ = s_F (§5).
+    for (name, target) in &s.end_outputs {
+        assert_eq!(name, "nose", "an unknown terminal output");
+        let e = &q[n - 1];
+        let rr = rot(e[3], e[4], e[5]);
+        for i in 0..3 {
+            worst = worst.max((e[i] + rr[i][0] * b.semi_axes[0] - target[i]).abs());
+            worst = worst.max((r.final_nose[i] - target[i]).abs());
+        }
+    }
+    // The grid t_n = t_I + n h, with (N − 1) h the duration: fixed, or within
+    // the time-free bounds.
+    let duration = (n - 1) as f64 * h;
+    for (k, t) in r.best.t.iter().enumerate() {
+        worst = worst.max((t - r.best.t[0] - k as f64 * h).abs());
+    }
+    worst = worst.max((r.best.duration - duration).abs());
+    match &s.free_time {
+        None => worst = worst.max((duration - s.duration).abs()),
+        Some(ft) => {
+            worst = worst
+                .max(ft.min_duration - duration)
+                .max(duration - ft.max_duration)
+        }
+    }
     for qk in &q {
         worst = worst.max(qk[4].abs() - 84f64.to_radians());
     }
-    for (k, uk) in u.iter().enumerate() {
+    for uk in u {
         for (i, free) in inst.actuation.mask.iter().enumerate() {
             if !free {
                 worst = worst.max(uk[i].abs());
             }
         }
-        let _ = k;
     }
     let a = b.cost_scale;
     let kk = |uk: &[f64]| {
@@ -192,7 +222,20 @@ fn independent_check(inst: &FishInstance, r: &StrikeResult) -> (f64, f64) {
         * (0..n)
             .map(|k| if k == 0 || k == n - 1 { 0.5 } else { 1.0 } * kk(&u[k]))
             .sum::<f64>();
+    // The objective: C_d, plus w_T (N − 1) h for a time-free strike (§5).
+    let objective = cost + s.free_time.as_ref().map_or(0.0, |ft| ft.weight * duration);
+    assert!(
+        (objective - r.best.objective).abs() <= 1e-12 * objective,
+        "objective {} recomputed as {objective}",
+        r.best.objective
+    );
     (worst, cost)
+}
+
+/// p(q, q̇) = ∂L/∂q̇; L is quadratic in q̇, so central differences are exact
+/// for any step, and a long one keeps round-off far below 1e-9.
+fn momentum(b: &Body, q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
+    std::array::from_fn(|i| d4_step(&|y| lagrangian(b, q, y), qd, i, 0.5 * (1.0 + qd[i].abs())))
 }
 
 /// Asserts that `r` meets spec §4–§5 to 1e-9 and reports its cost as
@@ -315,6 +358,48 @@ fn prescribing_the_optimal_final_velocity_returns_the_same_optimum() {
     assert!((plain.best.cost - free.best.cost).abs() <= 1e-6 * free.best.cost);
 }
 
+#[test]
+fn a_prescribed_final_velocity_holds_with_a_full_and_with_a_head_only_terminal() {
+    // Coming to a near stop, backing at 2 cm/s: far from the free optimum's
+    // final velocity, so (A15) is what shapes the end of the strike.
+    let stop = "qdot = [-2.0, 0.0, 0.0, 0.0, 0.0, 0.0]";
+    let end = "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]";
+    let free = solve_from(&reference(), Starts::Multistart(2));
+    for (label, terminal, variant) in [
+        (
+            "full terminal",
+            format!("{end}\n{stop}"),
+            Variant::FixedVelocity,
+        ),
+        (
+            "head-only",
+            format!("nose = [1.1, 1.5, 1.0]\n{stop}"),
+            Variant::HeadOnly,
+        ),
+    ] {
+        let text = REFERENCE_INSTANCE.replace(end, &terminal);
+        let inst = instance::parse(&text, label).unwrap();
+        assert_eq!(inst.variant, variant);
+        let r = solve_defaults_all_optimal(&inst, label);
+        let worst = assert_meets_spec(&inst, &r);
+        eprintln!(
+            "{label} with q̇_F prescribed: cost {:.6} (free final velocity {:.6}), violation {worst:.1e}",
+            r.best.cost, free.best.cost
+        );
+        assert_eq!(r.best.final_qdot, [-2.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        // The check sees a final velocity off by a micrometre per second.
+        let mut off = r.clone();
+        off.best.final_qdot[0] += 1e-6;
+        assert!(independent_check(&inst, &off).0 > 1e-7);
+    }
+    // With the final velocity free, the reported one must be the velocity
+    // that the final momentum of (A15) recovers.
+    assert_meets_spec(&reference(), &free);
+    let mut off = free.clone();
+    off.best.final_qdot[5] += 1e-6;
+    assert!(independent_check(&reference(), &off).0 > 1e-7);
+}
+
 /// The head-only instance with the nose target of the full-terminal optimum.
 fn head_only_of(inst: &FishInstance, full: &StrikeResult) -> FishInstance {
     let mut head = inst.clone();
@@ -421,6 +506,7 @@ fn the_time_free_optimum_with_its_duration_fixed_gives_the_same_cost() {
     let r = solve_from(&free, Starts::Multistart(solve::default_starts(&free)));
     let mut fixed = inst.clone();
     fixed.spec.duration = r.best.duration;
+    assert_meets_spec(&free, &r);
     let g = solve_from(&fixed, Starts::Trajectory(as_guess(&r)));
     eprintln!(
         "time-free: duration {:.6} s, cost {:.6} + time term {:.6}; re-solved fixed: cost {:.6}",

@@ -683,7 +683,12 @@ fn fish_strike_on_a_fine_grid_continues_from_the_coarse_multistart() {
     println!("{}", r.stdout.trim());
     assert_eq!(r.code, 0, "{}", r.describe());
     assert!(r.stdout.contains("N = 80"), "{}", r.describe());
-    assert!(r.stdout.contains("quadratic (N = 40)"), "{}", r.describe());
+    // The refinements carry the names of their coarse starts.
+    assert!(
+        r.stdout.contains("pitch-over- (N = 40)"),
+        "{}",
+        r.describe()
+    );
     let plain = dmoc(&["fish", "strike", "--nodes", "80", "--no-continuation"]);
     assert_eq!(plain.code, 0, "{}", plain.describe());
     assert!(!plain.stdout.contains("(N = 40)"), "{}", plain.describe());

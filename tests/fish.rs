@@ -608,7 +608,10 @@ fn every_default_start_of_an_eua_strike_converges() {
 /// `yaw+` start once took a Newton step that no step length could accept
 /// (the line search failed at iteration 19) until such iterations were
 /// retried with more regularization; a start may still creep towards a
-/// costlier optimum until the iteration limit (`surge` does).
+/// costlier optimum until the iteration limit (`surge` does), and the
+/// `pitch-over-` start, clamped at the pitch bound, is wild: its multipliers
+/// and `δ_w` grow fourfold an iteration until clarabel gives up
+/// (`numerical_error` at iteration 27).
 const RUGGED_HEAD_ONLY: &str = r#"
 [body]
 semi_axes = [4.9340514078338735, 0.4895654974118699, 0.7169654103180426]
@@ -625,12 +628,28 @@ mode = "full"
 "#;
 
 #[test]
-fn no_default_start_of_a_rugged_head_only_strike_fails_and_the_best_is_found() {
+fn a_rugged_head_only_strike_finds_its_best_and_its_starts_end_as_they_should() {
     let inst = instance::parse(RUGGED_HEAD_ONLY, "head-only").unwrap();
     let r = solve_defaults_ending(
         &inst,
         "head-only",
-        &[Status::Optimal, Status::IterationLimit],
+        &[
+            Status::Optimal,
+            Status::IterationLimit,
+            Status::NumericalError,
+        ],
+    );
+    let status = |name: &str| r.starts.iter().find(|s| s.name == name).map(|s| s.status);
+    assert_eq!(status("yaw+"), Some(Status::Optimal));
+    let failed: Vec<&str> = r
+        .starts
+        .iter()
+        .filter(|s| s.status == Status::NumericalError)
+        .map(|s| s.name.as_str())
+        .collect();
+    assert!(
+        failed.iter().all(|n| n.starts_with("pitch-over")),
+        "{failed:?}"
     );
     assert!(
         (r.best.cost - 5361.594148).abs() < 1e-4,
@@ -806,20 +825,22 @@ fn a_strike_to_a_distant_target_finds_its_cheap_branch() {
     assert_meets_spec(&inst, &r);
 }
 
-/// A random `eua` instance (`problems/benches/robustness.py`'s generator,
-/// seed 66, instance 1) whose cheapest optimum known, 222213.24, no shaped
-/// start reaches: their best is 237302.07 (6.8 % costlier).
+/// A random `eua` instance (`problems/benches/robustness.py --spread wide
+/// --seed 302`, instance 1) whose cheapest optimum known, 55644.96, no
+/// shaped start reaches: their best is 70272.08 (26 % costlier). (The
+/// instance of seed 66 this test used before, 222213.24 against 237302.07,
+/// is reached by a `pitch-over` start now.)
 const EUA_BEYOND_SHAPES: &str = r#"
 [body]
-semi_axes = [4.592268877158514, 0.39158898985195145, 0.8514744908310408]
+semi_axes = [4.155544751579093, 0.4518441994632717, 0.7647717460289588]
 [time]
-duration = 0.5455555374532132
+duration = 0.7350092121498619
 nodes = 40
 [start]
-q = [0, 0, 0, 0.011339986658988804, 0.20573497288255987, 0.19193812053110632]
-qdot = [8.222330377571858, 0.7608272136669372, 0.12993809296569436, 0, 0, 0]
+q = [0, 0, 0, 0.23955242173044305, 0.14157719233955923, -0.229280291791206]
+qdot = [5.071961353700235, 1.2817119189466974, -1.9034673043836636, 0.28840467466510866, 0, -0.43776108807285297]
 [end]
-q = [0.1834992677579681, 1.9087358598463524, 0.013712906626201948, -0.2904954480656601, -0.017031461374027557, -0.30981926678056093]
+q = [0.921463363077196, -2.9146241172716056, 2.8219340475017987, 0.010701882753810121, 0.677156348155356, 2.1754563263552154]
 [actuation]
 mode = "eua"
 "#;
@@ -863,7 +884,7 @@ fn beyond_the_shapes(inst: &FishInstance, label: &str, ratio: f64, expected: f64
 #[test]
 fn an_eua_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
     let inst = instance::parse(EUA_BEYOND_SHAPES, "eua").unwrap();
-    let r = beyond_the_shapes(&inst, "eua", 0.95, 222213.244139);
+    let r = beyond_the_shapes(&inst, "eua", 0.8, 55644.957025);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }
@@ -905,7 +926,7 @@ fn random_starts_follow_the_shaped_ones_and_are_the_same_on_every_run() {
             assert!((xa - x0).abs() < 1e-12);
         }
     }
-    // In a multistart: the ten shaped starts, then random-1, random-2, ...
+    // In a multistart: the twelve shaped starts, then random-1, random-2, ...
     let k = solve::STARTS.len() + 3;
     let r1 = solve_from(&inst, Starts::Multistart(k));
     let r2 = solve_from(&inst, Starts::Multistart(k));

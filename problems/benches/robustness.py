@@ -3,7 +3,7 @@
 
 Draws random fish instances of every kind (full terminal with each actuation
 mode, fixed end velocity, head-only terminal, time-free), solves each with the
-default multistart and with a wider one (`--multistart K`, default 40: the ten
+default multistart and with a wider one (`--multistart K`, default 40: the twelve
 shaped starts and K - 10 seeded random ones), and reports per instance both
 statuses, both costs, how many starts reached the best, and the time. An
 instance is flagged `MISSED` when the wide multistart found a cheaper optimum
@@ -16,6 +16,11 @@ Writes a CSV next to the table.
 Instances are drawn inside the paper's ranges: semi-axes L1 in [3.5, 5],
 L2 in [0.3, 0.5], L3 in [0.7, 1] cm; cruising at 6-12 cm/s with small start
 angles; targets within a few centimetres; durations 0.4-0.9 s; N = 40.
+`--spread wide` draws harder ones: final yaw up to 2.5 rad and roll up to
+1.2 rad (targets behind the fish), start angles up to 0.4 rad with roll and
+yaw rates, targets up to 6 cm away, durations 0.35-1.1 s, N in {20, 30, 40}
+(the free duration's weight 1e4, 1e5 or 3e5); there the cheapest strikes
+often pitch over towards the 84 degree bound.
 """
 
 import argparse
@@ -54,6 +59,32 @@ def instance(rng, kind):
     return text
 
 
+def wide_instance(rng, kind):
+    axes = [rng.uniform(3.8, 5.2), rng.uniform(0.35, 0.5), rng.uniform(0.75, 1.1)]
+    q0 = [0, 0, 0] + [rng.uniform(-0.3, 0.3), rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3)]
+    speed = rng.uniform(4, 14)
+    qd0 = [speed * rng.uniform(0.8, 1), rng.uniform(-2, 2), rng.uniform(-3, 2),
+           rng.uniform(-0.5, 0.5), 0, rng.uniform(-0.5, 0.5)]
+    qf = [rng.uniform(-6, 4), rng.uniform(-4, 4), rng.uniform(-1.5, 3),
+          rng.uniform(-1.2, 1.2), rng.uniform(-0.8, 0.8), rng.uniform(-2.5, 2.5)]
+    duration = rng.uniform(0.35, 1.1)
+    nodes = rng.choice([20, 30, 40])
+    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = {nodes}\n"
+    if kind == "free":
+        weight = rng.choice([1e4, 1e5, 3e5])
+        text += f"free = true\ntime_weight = {weight}\nduration_bounds = [0.2, 1.5]\n"
+    text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
+    if kind == "nose":
+        text += f"nose = [{qf[0] + axes[0]}, {qf[1]}, {qf[2]}]\n"
+    else:
+        text += f"q = {qf}\n"
+    if kind == "qdot":
+        text += f"qdot = {[rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(5)]}\n"
+    mode = kind if kind in ("rua", "eua") else "full"
+    text += f'[actuation]\nmode = "{mode}"\n'
+    return text
+
+
 def solve(binary, path, extra):
     out = path + ".json"
     t0 = time.time()
@@ -77,7 +108,9 @@ def main():
     ap.add_argument("--binary", default=os.path.join(os.path.dirname(__file__),
                                                      "../../target/release/dmoc"))
     ap.add_argument("--wide", type=int, default=40,
-                    help="starts of the wide multistart (10 shaped, the rest random)")
+                    help="starts of the wide multistart (12 shaped, the rest random)")
+    ap.add_argument("--spread", choices=["paper", "wide"], default="paper",
+                    help="the instances' distribution (see above)")
     ap.add_argument("--out", default="robustness.csv")
     a = ap.parse_args()
     kinds = a.kinds.split(",")
@@ -93,7 +126,7 @@ def main():
         print(f"{'instance':>12} {'default':>34} {wide:>34}  flag", flush=True)
         for i in range(a.count):
             for kind in kinds:
-                text = instance(rng, kind)
+                text = (wide_instance if a.spread == "wide" else instance)(rng, kind)
                 path = os.path.join(tmp, f"{a.seed}_{i}_{kind}.toml")
                 with open(path, "w") as f:
                     f.write(text)

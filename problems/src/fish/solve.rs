@@ -42,25 +42,35 @@ const THETA: usize = 4;
 pub type StartShape = (&'static str, Guess, Option<(usize, f64)>);
 
 /// The named starts of the default multistart, in the order they are used.
-pub const STARTS: [StartShape; 10] = [
+///
+/// The two `pitch-over` starts pitch the body half-way to the `±84°` bound
+/// and back (a half-sine of 1.2 rad on the straight line). Near `θ = ±90°`
+/// roll and yaw turn about nearly the same axis, so a strike that must both
+/// roll and yaw far (a target behind, `|Δψ| ≳ 1.5`) is cheaper pitched over:
+/// the best optimum of many such instances rests on or near the pitch bound,
+/// and no other shaped start reaches it (BENCHMARKS.md, "Pitch-over starts").
+pub const STARTS: [StartShape; 12] = [
     ("linear", Guess::Linear, None),
     ("quadratic", Guess::Quadratic, None),
     ("roll-", Guess::Linear, Some((3, -1.0))),
     ("roll+", Guess::Linear, Some((3, 1.0))),
     ("yaw+", Guess::Linear, Some((5, 1.0))),
     ("yaw-", Guess::Linear, Some((5, -1.0))),
+    ("pitch-over-", Guess::Linear, Some((4, -1.2))),
+    ("pitch-over+", Guess::Linear, Some((4, 1.2))),
     ("pitch-", Guess::Linear, Some((4, -0.5))),
     ("pitch+", Guess::Linear, Some((4, 0.5))),
     ("heave-", Guess::Linear, Some((2, -1.0))),
     ("surge", Guess::Linear, Some((0, 2.0))),
 ];
 
-/// The default number of starts of `dmoc fish strike` (fully actuated).
-pub const DEFAULT_STARTS: usize = 6;
+/// The default number of starts of `dmoc fish strike` (fully actuated): the
+/// straight line, the quadratic guess, rolling, yawing and pitching over.
+pub const DEFAULT_STARTS: usize = 8;
 
 /// The default for an underactuated mode: every shaped start. Measured on
-/// six random `eua` instances: with the first six starts the best of all
-/// ten was missed twice (by 14 % and 5 %), both times found by a pitching
+/// six random `eua` instances when there were ten shaped starts: with the
+/// first six the best of all ten was missed twice (by 14 % and 5 %), both times found by a pitching
 /// start, which converges in 12–25 iterations.
 pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 
@@ -70,7 +80,8 @@ pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 ///
 /// A fish without a surge force must turn its sway and heave forces
 /// forward, and its cheapest strikes roll or yaw far from every shaped
-/// guess: on 33 random `eua` instances the ten shaped starts missed the
+/// guess: on 33 random `eua` instances the ten shaped starts of then (before
+/// the pitch-over ones) missed the
 /// best optimum known (of up to 40 starts) on 9, by up to 6.8 %, with the
 /// five random starts on 3, by up to 1.9 %, for 0.31 → 0.47 s of wall time.
 /// On 44 random head-only instances they found a cheaper optimum on 2 (by

@@ -603,6 +603,54 @@ fn every_default_start_of_an_eua_strike_converges() {
     }
 }
 
+/// A fully actuated strike that turns its heading by 2.49 rad
+/// (`robustness.py --spread wide --seed 201`, instance 1): its cheapest
+/// optimum known pitches over to the bound while rolling.
+const FAR_TURN: &str = r#"
+[body]
+semi_axes = [4.791035839319969, 0.4215308109317145, 1.0757500041298402]
+[time]
+duration = 0.5196140466008135
+nodes = 40
+[start]
+q = [0, 0, 0, -0.29106082420331103, 0.310000622361995, 0.12410787379465749]
+qdot = [6.371772095358528, -1.4215680382649256, 0.5170243600954239, 0.16594696920061192, 0, 0.02986835546582689]
+[end]
+q = [-5.170495698616758, -3.1923673461155673, 0.6882676790458304, -0.9412162859739222, -0.32870801381783327, -2.3673288341473526]
+[actuation]
+mode = "full"
+"#;
+
+#[test]
+fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
+    let inst = instance::parse(FAR_TURN, "far turn").unwrap();
+    assert!(solve::adds_pitch_over_turns(&inst));
+    assert!(!solve::adds_pitch_over_turns(&reference()));
+    let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    let turns: Vec<&str> = solve::PITCH_OVER_TURNS.iter().map(|t| t.0).collect();
+    let names: Vec<&str> = r.starts.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(&names[solve::DEFAULT_STARTS..], &turns[..]);
+    let shaped = r.starts[..solve::DEFAULT_STARTS]
+        .iter()
+        .filter(|s| s.status == Status::Optimal)
+        .map(|s| s.objective)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "far turn: {:.6} from `{}` against {shaped:.6} for the shaped starts, in {:.2} s",
+        r.best.cost, r.best_start, r.total_seconds
+    );
+    assert!(turns.contains(&r.best_start.as_str()), "{}", r.best_start);
+    assert!(r.best.cost < 0.8 * shaped, "{} vs {shaped}", r.best.cost);
+    assert!(
+        (r.best.cost - 306628.604976).abs() < 1e-3,
+        "cost {}",
+        r.best.cost
+    );
+    // Pitched over: the optimum rests on the 84° bound, and says so.
+    assert!(r.pitch_bound_active);
+    assert_meets_spec(&inst, &r);
+}
+
 /// A random head-only instance (`robustness.py --seed 2 --count 1 --kinds
 /// nose`) with many optima: 5361.59, 6270.08, 7241.15, 7985.97, ... The
 /// `yaw+` start once took a Newton step that no step length could accept

@@ -37,6 +37,8 @@ use super::{FishFixedVelocity, FishHeadOnly, FishStrike, FishTimeFree};
 
 /// Index of the pitch `θ` among the coordinates.
 const THETA: usize = 4;
+/// Index of the yaw `ψ` among the coordinates.
+const PSI: usize = 5;
 
 /// A named start: its name, its shape, and an optional bump `(coordinate, amplitude)`.
 pub type StartShape = (&'static str, Guess, Option<(usize, f64)>);
@@ -65,8 +67,49 @@ pub const STARTS: [StartShape; 12] = [
 ];
 
 /// The default number of starts of `dmoc fish strike` (fully actuated): the
-/// straight line, the quadratic guess, rolling, yawing and pitching over.
+/// straight line, the quadratic guess, rolling, yawing and pitching over
+/// (and the [`PITCH_OVER_TURNS`] when the strike turns far, see
+/// [`adds_pitch_over_turns`]).
 pub const DEFAULT_STARTS: usize = 8;
+
+/// A pitch-over start that also rolls or yaws: its name and its two
+/// half-sine bumps `(coordinate, amplitude)` on the straight line.
+pub type TurnShape = (&'static str, [(usize, f64); 2]);
+
+/// The pitch-over starts combined with a roll or a yaw of ±1 rad, which a
+/// multistart of a fully actuated strike with a full terminal (fixed or free
+/// final velocity, fixed or free duration) adds when the strike turns its
+/// heading by [`TURN_YAW`] or more. Pitched over, which way the body rolls
+/// or yaws on the way decides the optimum: on 54 fully actuated strikes of
+/// `robustness.py --spread wide` the eight found a cheaper optimum than the
+/// eight shaped starts on 8 (by 0.9–24 %), all but one of them with
+/// `|ψ_F − ψ_I| ≥ 1.67`; on strikes that turn less they found nothing, at 3–6
+/// times the time (BENCHMARKS.md, "Pitch-over turns"). Head-only strikes
+/// have their own seeds, and underactuated ones their twelve shaped starts
+/// and more.
+pub const PITCH_OVER_TURNS: [TurnShape; 8] = [
+    ("pitch-over-, roll+", [(THETA, -1.2), (3, 1.0)]),
+    ("pitch-over-, roll-", [(THETA, -1.2), (3, -1.0)]),
+    ("pitch-over-, yaw+", [(THETA, -1.2), (PSI, 1.0)]),
+    ("pitch-over-, yaw-", [(THETA, -1.2), (PSI, -1.0)]),
+    ("pitch-over+, roll+", [(THETA, 1.2), (3, 1.0)]),
+    ("pitch-over+, roll-", [(THETA, 1.2), (3, -1.0)]),
+    ("pitch-over+, yaw+", [(THETA, 1.2), (PSI, 1.0)]),
+    ("pitch-over+, yaw-", [(THETA, 1.2), (PSI, -1.0)]),
+];
+
+/// The change of heading `|ψ_F − ψ_I|` (rad) from which a fully actuated
+/// multistart adds the [`PITCH_OVER_TURNS`]: a target well behind the fish.
+pub const TURN_YAW: f64 = 1.5;
+
+/// Whether a multistart of `inst` adds the [`PITCH_OVER_TURNS`]: fully
+/// actuated, a full terminal, and a turn of the heading by [`TURN_YAW`] or more.
+pub fn adds_pitch_over_turns(inst: &FishInstance) -> bool {
+    let s = &inst.spec;
+    inst.actuation.mask == Actuation::FULL.mask
+        && inst.variant != Variant::HeadOnly
+        && s.end_q[PSI].is_some_and(|end| (end - s.start_q[PSI]).abs() >= TURN_YAW)
+}
 
 /// The default for an underactuated mode: every shaped start. Measured on
 /// six random `eua` instances when there were ten shaped starts: with the
@@ -115,11 +158,12 @@ pub use dmoc_core::continuation::{REFINE_ITERATIONS, REFINED_OPTIMA};
 /// How to start.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Starts {
-    /// The first `k` of [`STARTS`] (beyond them, `k − 10` [`random_start`]s)
+    /// The first `k` of [`STARTS`] (beyond them, `k − 12` [`random_start`]s)
     /// and the seeded starts of the variant (for
     /// an underactuated mode the fully actuated optimum, for an underactuated
     /// time-free strike the fixed-duration optimum, for a head-only terminal
-    /// the best full-terminal optima).
+    /// the best full-terminal optima, for a fully actuated strike that turns
+    /// its heading far the [`PITCH_OVER_TURNS`]).
     Multistart(usize),
     /// [`Starts::Multistart`]`(k)` at [`COARSE_NODES`] nodes, then its best
     /// [`REFINED_OPTIMA`] distinct optima refined on grids twice as fine at a
@@ -250,10 +294,24 @@ fn body_at_nose(l1: f64, target: &[f64], eta: &[f64; 3]) -> Vec<f64> {
 /// The named start `k` of [`STARTS`] for the instance.
 fn shaped_start(inst: &FishInstance, nlp: &Dmoc<'_>, k: usize) -> NamedStart {
     let (name, shape, bump) = STARTS[k];
+    bumped_start(inst, nlp, name, shape, bump.as_slice())
+}
+
+/// The guess of `shape` with half-sine `bumps` `(coordinate, amplitude)`
+/// added, clamped to the bounds.
+fn bumped_start(
+    inst: &FishInstance,
+    nlp: &Dmoc<'_>,
+    name: &str,
+    shape: Guess,
+    bumps: &[(usize, f64)],
+) -> NamedStart {
     let end = guess_end(inst);
     let mut x = nlp.guess(shape, Some(&end));
-    if let Some((c, a)) = bump {
+    for &(c, a) in bumps {
         nlp.add_sine(&mut x, c, 1, a);
+    }
+    if !bumps.is_empty() {
         nlp.clamp(&mut x);
     }
     NamedStart {
@@ -519,6 +577,13 @@ fn named_starts(
     }
     if multistart && inst.variant == Variant::HeadOnly {
         named.extend(terminal_orientation_starts(inst, nlp, settings)?);
+    }
+    if multistart && adds_pitch_over_turns(inst) {
+        named.extend(
+            PITCH_OVER_TURNS
+                .iter()
+                .map(|(name, bumps)| bumped_start(inst, nlp, name, Guess::Linear, bumps)),
+        );
     }
     // An underactuated time-free strike crawls along long valleys from the
     // shaped guesses (an `eua` one: nine of eleven starts at the iteration

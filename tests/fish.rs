@@ -625,6 +625,12 @@ mode = "full"
 fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
     let inst = instance::parse(FAR_TURN, "far turn").unwrap();
     assert!(solve::adds_pitch_over_turns(&inst));
+    assert!(solve::adds_pitch_over_turns(
+        &inst.with_actuation(Actuation::EUA)
+    ));
+    assert!(!solve::adds_pitch_over_turns(
+        &inst.with_actuation(Actuation::RUA)
+    ));
     assert!(!solve::adds_pitch_over_turns(&reference()));
     let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let turns: Vec<&str> = solve::PITCH_OVER_TURNS.iter().map(|t| t.0).collect();
@@ -873,22 +879,24 @@ fn a_strike_to_a_distant_target_finds_its_cheap_branch() {
     assert_meets_spec(&inst, &r);
 }
 
-/// A random `eua` instance (`problems/benches/robustness.py --spread wide
-/// --seed 302`, instance 1) whose cheapest optimum known, 55644.96, no
-/// shaped start reaches: their best is 70272.08 (26 % costlier). (The
-/// instance of seed 66 this test used before, 222213.24 against 237302.07,
-/// is reached by a `pitch-over` start now.)
+/// A random `eua` instance of the paper's spread (`problems/benches/
+/// robustness.py`'s generator, seed 66, instance 2) whose cheapest optimum
+/// known, 222947.22, no shaped start reaches: their best is 233502.07
+/// (4.7 % costlier). It turns its heading by 0.6 rad, so no pitch-over
+/// turns are added either. (The instances this test used before — seed 66,
+/// instance 1, and the wide spread's seed 302, instance 1 — are reached by a
+/// pitch-over start and by the pitch-over turns now.)
 const EUA_BEYOND_SHAPES: &str = r#"
 [body]
-semi_axes = [4.155544751579093, 0.4518441994632717, 0.7647717460289588]
+semi_axes = [3.7990557188975025, 0.48425533670238335, 0.9911034204068785]
 [time]
-duration = 0.7350092121498619
+duration = 0.8241743371050683
 nodes = 40
 [start]
-q = [0, 0, 0, 0.23955242173044305, 0.14157719233955923, -0.229280291791206]
-qdot = [5.071961353700235, 1.2817119189466974, -1.9034673043836636, 0.28840467466510866, 0, -0.43776108807285297]
+q = [0, 0, 0, 0.1505814860854905, 0.17619267832139984, -0.037527584798645014]
+qdot = [7.862599749296047, -0.19291677663797313, -1.9483044979569115, 0, 0, 0]
 [end]
-q = [0.921463363077196, -2.9146241172716056, 2.8219340475017987, 0.010701882753810121, 0.677156348155356, 2.1754563263552154]
+q = [-3.292845948751175, -0.10502938615691892, 0.5374893258628872, 0.24584337947491397, 0.06073974597037424, -0.6407390267874424]
 [actuation]
 mode = "eua"
 "#;
@@ -932,7 +940,8 @@ fn beyond_the_shapes(inst: &FishInstance, label: &str, ratio: f64, expected: f64
 #[test]
 fn an_eua_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
     let inst = instance::parse(EUA_BEYOND_SHAPES, "eua").unwrap();
-    let r = beyond_the_shapes(&inst, "eua", 0.8, 55644.957025);
+    assert!(!solve::adds_pitch_over_turns(&inst));
+    let r = beyond_the_shapes(&inst, "eua", 0.96, 222947.224536);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }

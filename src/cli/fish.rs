@@ -54,7 +54,7 @@ pub struct StrikeArgs {
     /// Initial guess: `linear`, `quadratic`, or a result JSON file to start from (resampled to N).
     #[arg(long)]
     guess: Option<String>,
-    /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated, and the 8 pitch-over turns when the heading turns by 1.5 rad or more; 12 underactuated; 17 without a surge force at fixed duration and for a head-only terminal; 1 with --guess).
+    /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated; 12 underactuated; 17 without a surge force at fixed duration and for a head-only terminal; plus 8 pitch-over turns, fully actuated or without a surge force, when the heading turns by 0.9 rad or more; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
     /// Run the multistart on the instance's own nodes even above 40 (by

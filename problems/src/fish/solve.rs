@@ -77,16 +77,15 @@ pub const DEFAULT_STARTS: usize = 8;
 pub type TurnShape = (&'static str, [(usize, f64); 2]);
 
 /// The pitch-over starts combined with a roll or a yaw of ±1 rad, which a
-/// multistart of a fully actuated strike with a full terminal (fixed or free
-/// final velocity, fixed or free duration) adds when the strike turns its
-/// heading by [`TURN_YAW`] or more. Pitched over, which way the body rolls
-/// or yaws on the way decides the optimum: on 54 fully actuated strikes of
+/// multistart adds when the strike turns its heading far (see
+/// [`adds_pitch_over_turns`]). Pitched over, which way the body rolls or
+/// yaws on the way decides the optimum: on 54 fully actuated strikes of
 /// `robustness.py --spread wide` the eight found a cheaper optimum than the
-/// eight shaped starts on 8 (by 0.9–24 %), all but one of them with
-/// `|ψ_F − ψ_I| ≥ 1.67`; on strikes that turn less they found nothing, at 3–6
-/// times the time (BENCHMARKS.md, "Pitch-over turns"). Head-only strikes
-/// have their own seeds, and underactuated ones their twelve shaped starts
-/// and more.
+/// eight shaped starts on 8 (by 0.9–24 %), all with `|ψ_F − ψ_I| ≥ 1.2`, and
+/// on 18 `eua` ones a cheaper one than the default's on 6 (all with
+/// `|ψ_F − ψ_I| ≥ 0.9`); on the paper's spread, whose strikes turn less,
+/// they found nothing on 24 fully actuated and 33 `eua` strikes, at 3–6
+/// times the time for the former (BENCHMARKS.md, "Pitch-over turns").
 pub const PITCH_OVER_TURNS: [TurnShape; 8] = [
     ("pitch-over-, roll+", [(THETA, -1.2), (3, 1.0)]),
     ("pitch-over-, roll-", [(THETA, -1.2), (3, -1.0)]),
@@ -98,15 +97,22 @@ pub const PITCH_OVER_TURNS: [TurnShape; 8] = [
     ("pitch-over+, yaw-", [(THETA, 1.2), (PSI, -1.0)]),
 ];
 
-/// The change of heading `|ψ_F − ψ_I|` (rad) from which a fully actuated
-/// multistart adds the [`PITCH_OVER_TURNS`]: a target well behind the fish.
-pub const TURN_YAW: f64 = 1.5;
+/// The change of heading `|ψ_F − ψ_I|` (rad) from which a multistart adds
+/// the [`PITCH_OVER_TURNS`]: 1.5 % of the strikes of the paper's spread, most
+/// of those of the wide one.
+pub const TURN_YAW: f64 = 0.9;
 
-/// Whether a multistart of `inst` adds the [`PITCH_OVER_TURNS`]: fully
-/// actuated, a full terminal, and a turn of the heading by [`TURN_YAW`] or more.
+/// Whether a multistart of `inst` adds the [`PITCH_OVER_TURNS`]: a full
+/// terminal (fixed or free final velocity) turning the heading by
+/// [`TURN_YAW`] or more, fully actuated (fixed or free duration) or without
+/// a surge force at a fixed duration (`eua`; the kinds that
+/// [`WIDE_STARTS`] calls rugged, but for head-only strikes, which have their
+/// own seeds).
 pub fn adds_pitch_over_turns(inst: &FishInstance) -> bool {
     let s = &inst.spec;
-    inst.actuation.mask == Actuation::FULL.mask
+    let mask = inst.actuation.mask;
+    let surgeless = !mask[0] && inst.variant != Variant::TimeFree;
+    (mask == Actuation::FULL.mask || surgeless)
         && inst.variant != Variant::HeadOnly
         && s.end_q[PSI].is_some_and(|end| (end - s.start_q[PSI]).abs() >= TURN_YAW)
 }
@@ -162,8 +168,8 @@ pub enum Starts {
     /// and the seeded starts of the variant (for
     /// an underactuated mode the fully actuated optimum, for an underactuated
     /// time-free strike the fixed-duration optimum, for a head-only terminal
-    /// the best full-terminal optima, for a fully actuated strike that turns
-    /// its heading far the [`PITCH_OVER_TURNS`]).
+    /// the best full-terminal optima, for a fully actuated or surge-less
+    /// strike that turns its heading far the [`PITCH_OVER_TURNS`]).
     Multistart(usize),
     /// [`Starts::Multistart`]`(k)` at [`COARSE_NODES`] nodes, then its best
     /// [`REFINED_OPTIMA`] distinct optima refined on grids twice as fine at a

@@ -43,20 +43,7 @@ def instance(rng, kind):
     qf = [rng.uniform(-4, 2), rng.uniform(-2, 2), rng.uniform(-0.5, 2),
           rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.5), rng.uniform(-0.8, 0.8)]
     duration = rng.uniform(0.4, 0.9)
-    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = 40\n"
-    if kind == "free":
-        text += "free = true\ntime_weight = 1.0e5\nduration_bounds = [0.2, 1.5]\n"
-    text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
-    if kind == "nose":
-        text += f"nose = [{qf[0] + axes[0]}, {qf[1]}, {qf[2]}]\n"
-    else:
-        text += f"q = {qf}\n"
-    if kind == "qdot":
-        qdf = [rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(4)] + [rng.uniform(-3, 3)]
-        text += f"qdot = {qdf}\n"
-    mode = kind if kind in ("rua", "eua") else "full"
-    text += f'[actuation]\nmode = "{mode}"\n'
-    return text
+    return render(rng, kind, axes, duration, 40, "1.0e5", q0, qd0, qf)
 
 
 def wide_instance(rng, kind):
@@ -69,9 +56,14 @@ def wide_instance(rng, kind):
           rng.uniform(-1.2, 1.2), rng.uniform(-0.8, 0.8), rng.uniform(-2.5, 2.5)]
     duration = rng.uniform(0.35, 1.1)
     nodes = rng.choice([20, 30, 40])
+    weight = rng.choice([1e4, 1e5, 3e5]) if kind == "free" else None
+    return render(rng, kind, axes, duration, nodes, weight, q0, qd0, qf)
+
+
+def render(rng, kind, axes, duration, nodes, weight, q0, qd0, qf):
+    """The instance file of one draw; a `qdot` kind draws its final velocity here."""
     text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = {nodes}\n"
     if kind == "free":
-        weight = rng.choice([1e4, 1e5, 3e5])
         text += f"free = true\ntime_weight = {weight}\nduration_bounds = [0.2, 1.5]\n"
     text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
     if kind == "nose":
@@ -79,7 +71,8 @@ def wide_instance(rng, kind):
     else:
         text += f"q = {qf}\n"
     if kind == "qdot":
-        text += f"qdot = {[rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(5)]}\n"
+        qdf = [rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(5)]
+        text += f"qdot = {qdf}\n"
     mode = kind if kind in ("rua", "eua") else "full"
     text += f'[actuation]\nmode = "{mode}"\n'
     return text

@@ -110,9 +110,7 @@ pub const TURN_YAW: f64 = 0.9;
 /// own seeds).
 pub fn adds_pitch_over_turns(inst: &FishInstance) -> bool {
     let s = &inst.spec;
-    let mask = inst.actuation.mask;
-    let surgeless = !mask[0] && inst.variant != Variant::TimeFree;
-    (mask == Actuation::FULL.mask || surgeless)
+    (inst.actuation.mask == Actuation::FULL.mask || surgeless(inst))
         && inst.variant != Variant::HeadOnly
         && s.end_q[PSI].is_some_and(|end| (end - s.start_q[PSI]).abs() >= TURN_YAW)
 }
@@ -141,13 +139,18 @@ pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 /// time: neither gets them (BENCHMARKS.md, "Random starts").
 pub const WIDE_STARTS: usize = STARTS.len() + 5;
 
+/// Whether the strike has no surge force (`F1 = 0`: `eua`, or a mask without
+/// `F1`) at a fixed duration.
+fn surgeless(inst: &FishInstance) -> bool {
+    !inst.actuation.mask[0] && inst.variant != Variant::TimeFree
+}
+
 /// The default number of starts for the instance: [`WIDE_STARTS`] for the
 /// rugged kinds (see there), else [`UNDERACTUATED_STARTS`] underactuated and
 /// [`DEFAULT_STARTS`] fully actuated.
 pub fn default_starts(inst: &FishInstance) -> usize {
     let mask = inst.actuation.mask;
-    let surgeless = !mask[0] && inst.variant != Variant::TimeFree;
-    if surgeless || inst.variant == Variant::HeadOnly {
+    if surgeless(inst) || inst.variant == Variant::HeadOnly {
         WIDE_STARTS
     } else if mask != Actuation::FULL.mask {
         UNDERACTUATED_STARTS
@@ -571,6 +574,9 @@ fn named_starts(
     let multistart = matches!(starts, Starts::Multistart(_) | Starts::Continuation(_));
     if multistart && inst.actuation.mask != Actuation::FULL.mask {
         let full = inst.with_actuation(Actuation::FULL);
+        // With the pitch-over turns when the strike turns far: without them
+        // the seed took half the time on 36 wide-spread `rua` and `eua`
+        // strikes, and two defaults ended costlier (by 3.4 % and 10.6 %).
         if let Ok(r) = solve(&full, &Starts::Multistart(2), settings) {
             named.push(trajectory_start(
                 inst,

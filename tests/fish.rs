@@ -657,6 +657,60 @@ fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
     assert_meets_spec(&inst, &r);
 }
 
+/// An `eua` strike that turns its heading by 2.08 rad (`robustness.py
+/// --spread wide --seed 303`, instance 0): its cheapest optimum known comes
+/// from two pitch-over turns, and two other turns are wild — their
+/// multipliers blow up (dual infeasibility 1e15, penalty 1e16) and every
+/// iteration is a clarabel QP cut by the line search: one of them ran 242
+/// such iterations (8 s) before the stall test stopped it.
+const WILD_TURNS_EUA: &str = r#"
+[body]
+semi_axes = [4.9365302993810545, 0.45365311760426524, 0.7946725761553498]
+[time]
+duration = 0.37884461724702123
+nodes = 40
+[start]
+q = [0, 0, 0, 0.20238406834161166, -0.1180617685798257, 0.08620435137691723]
+qdot = [11.676468382498737, -0.9183309979505356, -0.23340019060526895, 0.37573195340500354, 0, 0.34084494907294427]
+[end]
+q = [3.9385274001052473, 3.2625641013076256, 2.1218827611478477, -0.03635716270909661, -0.5077027683816178, 2.1639315923839906]
+[actuation]
+mode = "eua"
+"#;
+
+#[test]
+fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_wild_ones_stop_early() {
+    let inst = instance::parse(WILD_TURNS_EUA, "eua far turn").unwrap();
+    assert!(solve::adds_pitch_over_turns(&inst));
+    let r = solve_defaults_ending(
+        &inst,
+        "eua far turn",
+        &[Status::Optimal, Status::NumericalError],
+    );
+    assert!(
+        r.best_start.starts_with("pitch-over+, yaw"),
+        "{}",
+        r.best_start
+    );
+    assert!(
+        (r.best.cost - 502301.342136).abs() < 1e-3,
+        "cost {}",
+        r.best.cost
+    );
+    // Diverged: stopped after 20 QP steps at a huge penalty, not hundreds.
+    let wild = r
+        .starts
+        .iter()
+        .find(|s| s.name == "pitch-over-, roll+")
+        .unwrap();
+    assert_eq!(wild.status, Status::NumericalError);
+    assert!(wild.iterations <= 40, "{} iterations", wild.iterations);
+    for u in &r.best.u {
+        assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
+    }
+    assert_meets_spec(&inst, &r);
+}
+
 /// A random head-only instance (`robustness.py --seed 2 --count 1 --kinds
 /// nose`) with many optima: 5361.59, 6270.08, 7241.15, 7985.97, ... The
 /// `yaw+` start once took a Newton step that no step length could accept

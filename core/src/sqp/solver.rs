@@ -223,6 +223,7 @@ impl Solver {
         let mut floor = 0.0;
         let mut retries = 0;
         let mut stalled = 0;
+        let mut diverged = 0;
         let noise = violation_noise(&model, settings.constraint_tol);
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
@@ -398,6 +399,20 @@ impl Solver {
             } else {
                 0
             };
+            diverged = if nu >= DIVERGED_PENALTY && step.kind != StepKind::Kkt {
+                diverged + 1
+            } else {
+                0
+            };
+            if diverged >= DIVERGED_ITERATIONS {
+                break (
+                    Status::NumericalError,
+                    format!(
+                        "the multipliers diverged: {diverged} QP steps in a row with the penalty above {DIVERGED_PENALTY:.0e} (now {nu:.1e}; dual infeasibility {:.3e}, KKT error {:.3e})",
+                        meas.dual, meas.error
+                    ),
+                );
+            }
             if stalled >= STALL_ITERATIONS {
                 break (
                     Status::NumericalError,
@@ -591,6 +606,13 @@ const ARC_FROM: f64 = 0.125;
 /// `δ_w` (1e19 on an `rua` start) the steps grow threefold an iteration as
 /// it decays, and the solve recovers.
 const STALL_ITERATIONS: usize = 10;
+
+/// A solve stops as diverged (`NumericalError`) after `DIVERGED_ITERATIONS`
+/// QP steps in a row with the merit penalty at `DIVERGED_PENALTY` or more:
+/// its multipliers have blown up, the Hessian with them is meaningless, and
+/// every step is a convexified QP cut by the line search.
+const DIVERGED_ITERATIONS: usize = 20;
+const DIVERGED_PENALTY: f64 = 1e14;
 const STALL_STEP: f64 = 1e-9;
 const STALL_ALPHA: f64 = 1e-3;
 

@@ -1060,7 +1060,7 @@ fn random_starts_follow_the_shaped_ones_and_are_the_same_on_every_run() {
 
 /// A random head-only instance (`robustness.py`'s generator, seed 11,
 /// instance 3): its default reports 13026.92, `--multistart 40` finds
-/// 6360.06 (from `random-15`), and `random-9` stalls.
+/// 6360.06 (from `random-15`); `random-7` stalls.
 const STALLING_HEAD_ONLY: &str = r#"
 [body]
 semi_axes = [4.93706357497972, 0.4694619546605609, 0.7001634811166711]
@@ -1076,24 +1076,34 @@ nose = [4.713793048383865, 1.1140434347066033, 0.17443896712535678]
 mode = "full"
 "#;
 
-#[test]
-fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limit() {
+/// One plain solve of `STALLING_HEAD_ONLY` from `random-(k + 1)`.
+fn solve_stalling_head_only_from(k: usize) -> dmoc::sqp::SolveResult {
     use dmoc::transcription::Dmoc;
-    // From `random-9`, the multipliers blow up (dual infeasibility 8e15,
-    // penalty 1e13) and the line search accepts only α = 7e-9: before the
-    // stall test, 450 such iterations (a QP each, 13 s) to the limit of 500.
     let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
     let sys = solve::build_system(&inst).unwrap();
     let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
-    let x = match solve::random_start(&inst, &nlp, 8).start {
+    let x = match solve::random_start(&inst, &nlp, k).start {
         dmoc::ocp::StartPoint::Point(s) => s.x,
         other => panic!("a random start is a point, not {other:?}"),
     };
     let r = dmoc::sqp::solve(&mut nlp, &dmoc::sqp::Start::cold(x), &Settings::default()).unwrap();
     eprintln!(
-        "random-9: {} after {} iterations: {}",
-        r.status, r.iterations, r.message
+        "random-{}: {} after {} iterations: {}",
+        k + 1,
+        r.status,
+        r.iterations,
+        r.message
     );
+    r
+}
+
+#[test]
+fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limit() {
+    // From `random-7`, the multipliers blow up (penalty 9e16) and the line
+    // search accepts only α = 7e-9; without the stall test such iterations
+    // (a QP each) ran to the limit of 500 (from `random-9` before the
+    // supernodal solve of `sqp::supernodal`, 13 s).
+    let r = solve_stalling_head_only_from(6);
     assert_eq!(r.status, Status::NumericalError, "{}", r.message);
     assert!(r.message.contains("stalled"), "{}", r.message);
     assert!(r.iterations < 100, "{} iterations", r.iterations);

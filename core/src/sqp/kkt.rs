@@ -11,10 +11,12 @@
 //! analysis (a saddle-point-safe AMD ordering, elimination tree) of faer's supernodal `LDLᵀ` is
 //! done once per pattern ([`KktSymbolic`], shared through an `Arc` by the
 //! [`Kkt`]s of every solve of that structure — the starts of a multistart);
-//! each iteration does one numeric factorization per trial regularization. The matrix handed to faer is stored already
-//! permuted (lower triangle of `P K Pᵀ`, a slot map from `K`'s pattern), so
-//! no factorization permutes it again (faer's per-factorization permutation
-//! took about a fifth of each factorization of the fish strike's `K`).
+//! each iteration does one numeric factorization per trial regularization.
+//! The values are assembled straight into faer's order (the lower triangle of
+//! `P K Pᵀ`: the slot maps point there), so no factorization permutes or
+//! scatters them again (faer's per-factorization permutation took about a
+//! fifth of each factorization of the fish strike's `K`); the triangular
+//! solves are this crate's own ([`super::supernodal`]).
 //!
 //! The working set enters through the values only, so the pattern never
 //! changes: a variable held at a bound (or fixed) gets an identity row and
@@ -42,6 +44,7 @@ use std::sync::Arc;
 
 use faer::{Conj, MatMut, Par, Side};
 
+use super::supernodal::SupernodalSolve;
 use crate::nlp::Structure;
 
 const NONE: usize = usize::MAX;
@@ -239,6 +242,26 @@ impl KktPattern {
         }
     }
 
+    /// Points every slot map (Hessian, Jacobian, diagonal, touching) at
+    /// `slot[s]` instead of slot `s`: the values are then stored in another
+    /// order (the permuted lower triangle that faer factors); `col_ptr` and
+    /// `row_idx` still describe `K`, entry `e` stored at `slot[e]`.
+    fn relabel(&mut self, slot: &[usize]) {
+        for s in &mut self.hess_slot {
+            if *s != NONE {
+                *s = slot[*s];
+            }
+        }
+        for s in self
+            .jac_slot
+            .iter_mut()
+            .chain(&mut self.diag_slot)
+            .chain(&mut self.touching)
+        {
+            *s = slot[*s];
+        }
+    }
+
     /// The off-diagonal slots in row/column `i` of `K`.
     fn touching(&self, i: usize) -> &[usize] {
         &self.touching[self.touch_ptr[i]..self.touch_ptr[i + 1]]
@@ -368,32 +391,39 @@ pub struct KktSymbolic {
     symbolic: SymbolicCholesky<usize>,
     /// Where faer stores the pivot `D_kk` of every column in `l_values`.
     d_slots: Vec<usize>,
+    /// The supernodes' layout for the single-right-hand-side solve (None: simplicial).
+    supernodes: Option<SupernodalSolve>,
 }
 
 /// A KKT matrix with its values, its symbolic analysis and its last factorization.
 pub struct Kkt {
     /// What depends on the structure alone (shared by solvers of one structure).
     sym: Arc<KktSymbolic>,
-    /// Values of `K` without regularization (upper CSC).
+    /// Values of `K` without regularization, stored in faer's order (the
+    /// lower triangle of `P K Pᵀ`; the pattern's slot maps point there).
     base: Vec<f64>,
     /// The values pinning overwrote in the last assembly (the off-diagonal
     /// slots and diagonals of pinned rows and columns; stale elsewhere).
     unpinned: Vec<f64>,
     /// `max(max|base|, 1)`, the scale of `K` without regularization.
     scale: f64,
-    /// Values of `K` as factored.
-    values: Vec<f64>,
-    /// `values` scattered into `permuted`.
+    /// `Σ_j J_ij²` of every constraint row `i` as assembled (a bound for the inertia count).
+    row_square: Vec<f64>,
+    /// The values as factored (`base` with the regularization).
     permuted_values: Vec<f64>,
     /// Scratch: `1 / (|K_jj| + τ)` of every variable, and a permuted right-hand side.
     inv_diag: Vec<f64>,
     rhs: Vec<f64>,
+    /// Scratch of the supernodal solve.
+    solve_tmp: Vec<f64>,
     l_values: Vec<f64>,
     factor_mem: MemBuffer,
     solve_mem: MemBuffer,
     roles: Vec<RowRole>,
     factored: bool,
     last_delta_w: f64,
+    /// The `δ_w` of the last factorization.
+    delta_w: f64,
     /// Smallest `δ_w` to try (0: try none first); see [`Kkt::set_delta_floor`].
     delta_floor: f64,
     delta_c: f64,
@@ -603,12 +633,14 @@ impl KktSymbolic {
     /// Builds the pattern of `K` and its symbolic analysis for an NLP with
     /// `n` variables, `m` constraints and `structure`.
     pub fn new(n: usize, m: usize, structure: &Structure) -> Result<Arc<Self>, KktError> {
-        let pattern = KktPattern::new(n, m, structure);
+        let mut pattern = KktPattern::new(n, m, structure);
         let dim = pattern.dim();
         let (fwd, inv) = saddle_point_ordering(&pattern)?;
         // The symbolic analysis reads the upper triangle of `P K Pᵀ`; the
         // supernodal numeric factorization the lower one, without copying it.
         let permuted = PermutedPattern::new(&pattern, &inv);
+        // Values are assembled straight into faer's order.
+        pattern.relabel(&permuted.slot);
         let (upper_ptr, upper_idx) = permuted.upper();
         // Supernodal: on the fish strike's KKT matrix (dim 714 at N = 40) it
         // factors in ~15 % less time than the simplicial code faer's AUTO
@@ -641,12 +673,17 @@ impl KktSymbolic {
                 slots
             }
         };
+        let supernodes = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+            SymbolicCholeskyRaw::Supernodal(sn) => Some(SupernodalSolve::new(sn)),
+        };
         Ok(Arc::new(KktSymbolic {
             pattern,
             fwd,
             permuted,
             symbolic,
             d_slots,
+            supernodes,
         }))
     }
 
@@ -674,10 +711,11 @@ impl Kkt {
         Kkt {
             inv_diag: vec![0.0; n],
             rhs: vec![0.0; dim],
+            solve_tmp: Vec::with_capacity(dim),
             base: vec![0.0; nnz],
             unpinned: vec![0.0; nnz],
             scale: 1.0,
-            values: vec![0.0; nnz],
+            row_square: vec![0.0; dim - n],
             permuted_values: vec![0.0; nnz],
             l_values: vec![0.0; len_val],
             factor_mem,
@@ -686,6 +724,7 @@ impl Kkt {
             factored: false,
             last_delta_w: 0.0,
             delta_c: 0.0,
+            delta_w: 0.0,
             delta_floor: 0.0,
             sym,
         }
@@ -788,26 +827,26 @@ impl Kkt {
         }
         self.roles.copy_from_slice(roles);
         self.scale = self.base.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let slot = &self.sym.permuted.slot;
+        for (i, sq) in self.row_square.iter_mut().enumerate() {
+            let row = p.n + i;
+            *sq = (p.col_ptr[row]..p.col_ptr[row + 1])
+                .filter(|&e| p.row_idx[e] < p.n)
+                .map(|e| self.base[slot[e]] * self.base[slot[e]])
+                .sum();
+        }
         self.factored = false;
     }
 
     fn factor(&mut self, delta_w: f64, delta_c: f64, tiny_pivot: f64) -> Inertia {
         self.delta_c = delta_c;
+        self.delta_w = delta_w;
         let p = &self.sym.pattern;
-        self.values.copy_from_slice(&self.base);
-        for i in 0..p.dim() {
-            if self.roles[i] == RowRole::Active {
-                let s = p.diag_slot[i];
-                if i < p.n {
-                    self.values[s] += delta_w;
-                } else {
-                    self.values[s] -= delta_c;
-                }
-            }
-        }
         let dim = p.dim();
-        for (v, &s) in self.values.iter().zip(&self.sym.permuted.slot) {
-            self.permuted_values[s] = *v;
+        self.permuted_values.copy_from_slice(&self.base);
+        for i in 0..dim {
+            let s = p.diag_slot[i];
+            self.permuted_values[s] = self.diagonal(i, s);
         }
         let a = SparseColMatRef::new(self.sym.permuted.symbolic(dim), &self.permuted_values);
         // The scale of `K` without regularization: a large `δ_w` must not
@@ -851,19 +890,22 @@ impl Kkt {
             negative: 0,
             tiny: 0,
         };
-        for (inv, &s) in self.inv_diag.iter_mut().zip(&p.diag_slot) {
-            *inv = 1.0 / (self.values[s].abs() + floor);
+        for i in 0..n {
+            self.inv_diag[i] = 1.0 / (self.diagonal(i, p.diag_slot[i]).abs() + floor);
         }
         // Pivot `k` belongs to row `fwd[k]` of `K`.
         for (&s, &row) in self.sym.d_slots.iter().zip(&self.sym.fwd) {
             let d = self.l_values[s];
             let tiny = if row < n {
                 zero.min(cap)
+            } else if d.abs() > 2.0 * ROW_ZERO * self.row_square[row - n] / floor {
+                // `ρ ≤ Σ_j J_j² / τ`: far above the threshold, `ρ` is not needed.
+                0.0
             } else {
                 let rho: f64 = (p.col_ptr[row]..p.col_ptr[row + 1])
                     .filter(|&e| p.row_idx[e] < n)
                     .map(|e| {
-                        let j = self.values[e];
+                        let j = self.base[self.sym.permuted.slot[e]];
                         j * j * self.inv_diag[p.row_idx[e]]
                     })
                     .sum();
@@ -959,19 +1001,29 @@ impl Kkt {
 
     /// `y = K x` with the values as factored (regularization included).
     pub fn multiply(&self, x: &[f64], y: &mut [f64]) {
-        let p = &self.sym.pattern;
-        let dim = p.dim();
-        let (x, y) = (&x[..dim], &mut y[..dim]);
-        y.fill(0.0);
+        let sym = &*self.sym;
+        let (lower, fwd) = (&sym.permuted, &sym.fwd);
+        let dim = fwd.len();
+        // In faer's order: `x'_k = x_{fwd[k]}`, `(P K Pᵀ) x'`, `y_{fwd[k]} = y'_k`.
+        let xp: Vec<f64> = fwd.iter().map(|&i| x[i]).collect();
+        let mut yp = vec![0.0; dim];
         for c in 0..dim {
-            let range = p.col_ptr[c]..p.col_ptr[c + 1];
-            let xc = x[c];
-            for (&r, &v) in p.row_idx[range.clone()].iter().zip(&self.values[range]) {
-                y[r] += v * xc;
-                if r != c {
-                    y[c] += v * x[r];
-                }
+            // Column `c` of the lower triangle starts at its diagonal.
+            let (ds, end) = (lower.col_ptr[c], lower.col_ptr[c + 1]);
+            debug_assert_eq!(lower.row_idx[ds], c);
+            let xc = xp[c];
+            let mut acc = self.diagonal(fwd[c], ds) * xc;
+            for (&r, &v) in lower.row_idx[ds + 1..end]
+                .iter()
+                .zip(&self.base[ds + 1..end])
+            {
+                yp[r] += v * xc;
+                acc += v * xp[r];
             }
+            yp[c] += acc;
+        }
+        for (&i, v) in fwd.iter().zip(&yp) {
+            y[i] = *v;
         }
     }
 
@@ -1016,6 +1068,18 @@ impl Kkt {
         }
     }
 
+    /// `K_ii` as factored: the assembled diagonal (slot `s`) with `δ_w` or `−δ_c`.
+    fn diagonal(&self, i: usize, s: usize) -> f64 {
+        let v = self.base[s];
+        if self.roles[i] != RowRole::Active {
+            v
+        } else if i < self.sym.pattern.n {
+            v + self.delta_w
+        } else {
+            v - self.delta_c
+        }
+    }
+
     /// `y = K x` with `δ_w` but without `δ_c`.
     fn multiply_unregularized_c(&self, x: &[f64], y: &mut [f64]) {
         self.multiply(x, y);
@@ -1034,9 +1098,14 @@ impl Kkt {
         for (r, &i) in self.rhs.iter_mut().zip(&self.sym.fwd) {
             *r = b[i];
         }
-        let ldlt = LdltRef::<usize, f64>::new(&self.sym.symbolic, &self.l_values);
-        let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, dim, 1);
-        ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_mem));
+        if let Some(sn) = &self.sym.supernodes {
+            sn.solve(&self.l_values, &mut self.rhs, &mut self.solve_tmp);
+        } else {
+            let ldlt = LdltRef::<usize, f64>::new(&self.sym.symbolic, &self.l_values);
+            let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, dim, 1);
+            let stack = MemStack::new(&mut self.solve_mem);
+            ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
+        }
         for (r, &i) in self.rhs.iter().zip(&self.sym.fwd) {
             b[i] = *r;
         }

@@ -31,6 +31,7 @@ pub mod settings;
 pub mod solver;
 pub mod status;
 pub mod step;
+pub mod supernodal;
 
 pub use settings::Settings;
 pub use solver::{Solver, Start, solve};

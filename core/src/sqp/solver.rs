@@ -310,6 +310,9 @@ impl Solver {
                 last.step_kind = Some(step.kind);
                 last.step_length = 1.0;
                 last.penalty = nu;
+                last.regularization = step.delta_w;
+                floor = floor_after_null_step(floor, step.delta_w, &settings);
+                kkt.set_delta_floor(floor);
                 if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
                     break (Status::NumericalError, format!("derivatives failed: {e}"));
                 }
@@ -651,6 +654,25 @@ fn next_floor(floor: f64, alpha: f64, settings: &Settings) -> f64 {
     }
 }
 
+/// The floor on `δ_w` after a null primal step taken with `δ_w`.
+///
+/// Where the floor is what crushed the step (`0 < δ_w ≤ floor`), it comes
+/// down as after any full step ([`next_floor`] with `α = 1`): held, a floor of
+/// 1e13 left after a multiplier blow-up on a head-only start crushed every
+/// later step to nothing, and the solve repeated the same null step for 400
+/// iterations to the limit. A `δ_w` above the floor is the inertia
+/// control's own and falls by itself; lowering the floor under it let an
+/// unregularized Newton step through as soon as `δ_w = 0` had the right
+/// inertia (an `eua` start, `δ_w` 1e20 over a floor of 131, then failed in
+/// the line search).
+fn floor_after_null_step(floor: f64, delta_w: f64, settings: &Settings) -> f64 {
+    if delta_w > 0.0 && delta_w <= floor {
+        next_floor(floor, 1.0, settings)
+    } else {
+        floor
+    }
+}
+
 /// The second-order correction `d̂` of a full step: `J_W d̂ = −(c(x + d) −
 /// target)` on the step's working set, solved with the step's KKT matrix.
 fn correction(
@@ -709,4 +731,39 @@ fn corrected(
     let f = model.eval_fc(&x_soc, &mut c_soc).ok()?;
     let phi = current.at(f, model.violation(&c_soc).0).value(nu);
     armijo(phi, current.value(nu), settings.armijo, 1.0, dd).then_some((1.0, x_soc, f, c_soc, true))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_null_step_lowers_the_floor_only_where_the_floor_crushed_it() {
+        let settings = Settings::default();
+        let first = settings.inertia.first_delta_w;
+        // The floor bound: it comes down fourfold, like after a full step.
+        let floor = 1.8e13;
+        assert_eq!(floor_after_null_step(floor, floor, &settings), floor / 4.0);
+        assert_eq!(
+            floor_after_null_step(floor, floor, &settings),
+            next_floor(floor, 1.0, &settings)
+        );
+        // Repeated null steps bring it to zero (below 10 · first_delta_w).
+        let mut f = floor;
+        let mut steps = 0;
+        while f > 0.0 {
+            f = floor_after_null_step(f, f, &settings);
+            steps += 1;
+            assert!(steps < 100, "the floor never reached zero");
+        }
+        // The k-th takes it to floor / 4^k, zero once that is below 10 · first_delta_w.
+        let expected = (1..)
+            .find(|&k| floor / 4f64.powi(k) < 10.0 * first)
+            .unwrap();
+        assert_eq!(steps, expected);
+        // The inertia control's own δ_w above the floor, or no δ_w: held.
+        assert_eq!(floor_after_null_step(131.0, 4.9e24, &settings), 131.0);
+        assert_eq!(floor_after_null_step(131.0, 0.0, &settings), 131.0);
+        assert_eq!(floor_after_null_step(0.0, 1e-4, &settings), 0.0);
+    }
 }

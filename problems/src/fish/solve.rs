@@ -438,6 +438,15 @@ const TERMINAL_SEEDS: usize = 5;
 /// changes").
 const PROXY_ITERATIONS: usize = 25;
 
+/// The most nodes a full-terminal proxy of [`terminal_orientation_starts`] is
+/// solved on: a seed needs the shape of a strike, not its last digits, and is
+/// resampled to the instance's grid. At N = 40, on 30 nodes the default
+/// head-only multistarts of 48 paper-spread instances took 52.9 s instead of
+/// 57.8 s and reached the same optima (and the same on 18 wide-spread ones);
+/// on 20 nodes 50.9 s, but one optimum was lost (2599.77 → 2602.09, its only
+/// start a seed that the coarser proxies no longer ranked among the best).
+const PROXY_NODES: usize = 30;
+
 /// Starts for the head-only terminal (§4.1 of the paper): full-terminal
 /// optima for a grid of final orientations, the best few of them.
 ///
@@ -446,9 +455,11 @@ const PROXY_ITERATIONS: usize = 25;
 /// optima, and from a guess whose final orientation is poor the SQP crawls
 /// through a curved valley for hundreds of iterations. A full-terminal
 /// strike (orientation `η_F` fixed, body placed so that the nose is on the
-/// target) solves in a handful of iterations, and its optimum is feasible for
-/// the head-only problem, so a head-only solve started there ends no
-/// costlier. The grid (22 orientations): roll `φ_I + {0, ±π}` (the two
+/// target) solves in a handful of iterations, and on the instance's grid its
+/// optimum is feasible for the head-only problem, so a head-only solve started
+/// there ends no costlier; here the proxies are solved on at most
+/// [`PROXY_NODES`] nodes, and a resampled seed is a start close to feasible.
+/// The grid (22 orientations): roll `φ_I + {0, ±π}` (the two
 /// windings of turning over), yaw `ψ_I + {0, ±0.8, ±1.6, ±π}`, pitch `θ_I`
 /// (kept 0.1 rad inside the pitch bound), and the orientation that points the
 /// body from the start at the target. The seeds are the best optima of
@@ -492,6 +503,7 @@ fn terminal_orientation_starts(
     let mut proxy = inst.clone();
     proxy.variant = Variant::Strike;
     proxy.spec.end_outputs.clear();
+    proxy.spec.nodes = proxy.spec.nodes.min(PROXY_NODES);
     let proxy_sys = build_system(&proxy)?;
     // A full-terminal strike converges in 5–30 iterations where it is a good
     // seed at all; the rest (rolled or reversed orientations that fight the

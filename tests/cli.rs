@@ -441,6 +441,36 @@ fn bad_command_lines_exit_2_with_a_message() {
     assert_eq!(r.code, 2, "{}", r.describe());
     assert!(r.stderr.contains("--nodes"), "{}", r.describe());
 
+    // A node count beyond `MAX_NODES` is refused before anything is allocated.
+    for cmd in [
+        &["solve", "pendulum", "--nodes", "100000000000"][..],
+        &["fish", "strike", "--nodes", "100000000000"][..],
+        &["fish", "validate", "--nodes", "10,100000000000"][..],
+    ] {
+        let r = dmoc(cmd);
+        println!("too many nodes: {}", r.stderr.trim());
+        assert_eq!(r.code, 2, "{}", r.describe());
+        assert!(
+            r.stderr.contains("--nodes") && r.stderr.contains("at most 100000"),
+            "{}",
+            r.describe()
+        );
+    }
+
+    for cmd in [
+        &["solve", "pendulum", "--multistart", "100000000"][..],
+        &["fish", "strike", "--multistart", "100000000"][..],
+    ] {
+        let r = dmoc(cmd);
+        println!("too many starts: {}", r.stderr.trim());
+        assert_eq!(r.code, 2, "{}", r.describe());
+        assert!(
+            r.stderr.contains("--multistart takes at most 10000"),
+            "{}",
+            r.describe()
+        );
+    }
+
     let r = dmoc(&["solve", "pendulum", "--duration", "-1"]);
     assert_ne!(r.code, 0, "{}", r.describe());
 
@@ -683,12 +713,15 @@ fn fish_strike_on_a_fine_grid_continues_from_the_coarse_multistart() {
     println!("{}", r.stdout.trim());
     assert_eq!(r.code, 0, "{}", r.describe());
     assert!(r.stdout.contains("N = 80"), "{}", r.describe());
-    // The refinements carry the names of their coarse starts.
+    // The refinements carry the names of their coarse starts: of the first
+    // start that reached the coarse optimum (the quadratic guess), not of a
+    // basin hop that only repeated it.
     assert!(
-        r.stdout.contains("pitch-over- (N = 40)"),
+        r.stdout.contains("quadratic (N = 40)") && r.stdout.contains("hop round 2 (coarse grid)"),
         "{}",
         r.describe()
     );
+    assert!(!r.stdout.contains("hop-"), "{}", r.describe());
     let plain = dmoc(&["fish", "strike", "--nodes", "80", "--no-continuation"]);
     assert_eq!(plain.code, 0, "{}", plain.describe());
     assert!(!plain.stdout.contains("(N = 40)"), "{}", plain.describe());

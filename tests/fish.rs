@@ -2,6 +2,7 @@
 //! recomputation of the spec's constraints and cost, against the CasADi +
 //! IPOPT reference optima, and the relations between its variants.
 
+use dmoc::multistart::StartRun;
 use dmoc::problems::fish::body::Body;
 use dmoc::problems::fish::instance::{self, Actuation, FishInstance, REFERENCE_INSTANCE, Variant};
 use dmoc::problems::fish::solve::{self, Starts, StrikeResult, TrajectoryGuess};
@@ -26,11 +27,11 @@ fn solve_defaults_all_optimal(inst: &FishInstance, label: &str) -> StrikeResult 
     solve_defaults_ending(inst, label, &[Status::Optimal])
 }
 
-/// The default multistart of `inst`; asserts that every start ends with one of `accepted`.
+/// The default multistart of `inst`; asserts that every start (not every
+/// basin hop after them) ends with one of `accepted`.
 fn solve_defaults_ending(inst: &FishInstance, label: &str, accepted: &[Status]) -> StrikeResult {
     let r = solve_from(inst, Starts::Multistart(solve::default_starts(inst)));
-    let stuck: Vec<String> = r
-        .starts
+    let stuck: Vec<String> = starts_of(&r)
         .iter()
         .filter(|s| !accepted.contains(&s.status))
         .map(|s| format!("{} {} after {} iterations", s.name, s.status, s.iterations))
@@ -44,6 +45,11 @@ fn solve_defaults_ending(inst: &FishInstance, label: &str, accepted: &[Status]) 
     );
     assert!(stuck.is_empty(), "{label}: ended otherwise: {stuck:?}");
     r
+}
+
+/// The runs of `r` that are starts, not the basin hops after them.
+fn starts_of(r: &StrikeResult) -> &[StartRun] {
+    &r.starts[..r.starts.len() - r.hops]
 }
 
 fn as_guess(r: &StrikeResult) -> TrajectoryGuess {
@@ -634,7 +640,7 @@ fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
     assert!(!solve::adds_pitch_over_turns(&reference()));
     let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let turns: Vec<&str> = solve::PITCH_OVER_TURNS.iter().map(|t| t.0).collect();
-    let names: Vec<&str> = r.starts.iter().map(|s| s.name.as_str()).collect();
+    let names: Vec<&str> = starts_of(&r).iter().map(|s| s.name.as_str()).collect();
     assert_eq!(&names[solve::DEFAULT_STARTS..], &turns[..]);
     let shaped = r.starts[..solve::DEFAULT_STARTS]
         .iter()
@@ -750,8 +756,7 @@ fn a_rugged_head_only_strike_finds_its_best_and_its_starts_end_as_they_should() 
     );
     let status = |name: &str| r.starts.iter().find(|s| s.name == name).map(|s| s.status);
     assert_eq!(status("yaw+"), Some(Status::Optimal));
-    let failed: Vec<&str> = r
-        .starts
+    let failed: Vec<&str> = starts_of(&r)
         .iter()
         .filter(|s| s.status == Status::NumericalError)
         .map(|s| s.name.as_str())
@@ -873,8 +878,7 @@ fn an_underactuated_time_free_strike_starts_from_its_fixed_duration_optimum_too(
         .iter()
         .find(|s| s.name == SEEDED)
         .expect("an underactuated time-free multistart has the seeded start");
-    let shaped = r
-        .starts
+    let shaped = starts_of(&r)
         .iter()
         .filter(|s| s.name != SEEDED && s.status == Status::Optimal)
         .map(|s| s.objective)
@@ -961,8 +965,14 @@ mode = "eua"
 /// random start, cheaper than `ratio` times the shaped best, at `expected`,
 /// and meets the spec.
 fn beyond_the_shapes(inst: &FishInstance, label: &str, ratio: f64, expected: f64) -> StrikeResult {
-    let shaped = solve_from(inst, Starts::Multistart(solve::STARTS.len()));
-    let r = solve_from(inst, Starts::Multistart(solve::default_starts(inst)));
+    // The starts alone (no basin hopping): what the random ones add.
+    let plain = |starts: Starts| {
+        let r = solve::solve_hopping(inst, &starts, &Settings::default(), None).unwrap();
+        assert_eq!(r.best.status, Status::Optimal, "{}", r.best.message);
+        r
+    };
+    let shaped = plain(Starts::Multistart(solve::STARTS.len()));
+    let r = plain(Starts::Multistart(solve::default_starts(inst)));
     eprintln!(
         "{label} beyond the shapes: shaped {:.6}, default {:.6} from {} ({} of {} starts) in {:.2} s",
         shaped.best.cost,
@@ -1042,7 +1052,7 @@ fn random_starts_follow_the_shaped_ones_and_are_the_same_on_every_run() {
     let k = solve::STARTS.len() + 3;
     let r1 = solve_from(&inst, Starts::Multistart(k));
     let r2 = solve_from(&inst, Starts::Multistart(k));
-    let names: Vec<&str> = r1.starts.iter().map(|s| s.name.as_str()).collect();
+    let names: Vec<&str> = starts_of(&r1).iter().map(|s| s.name.as_str()).collect();
     let shaped: Vec<&str> = solve::STARTS.iter().map(|s| s.0).collect();
     assert_eq!(&names[..shaped.len()], &shaped[..]);
     assert_eq!(
@@ -1130,4 +1140,91 @@ fn a_head_only_strike_reaches_an_optimum_that_no_shaped_start_reaches() {
     // seeds miss a strike a quarter cheaper.
     let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
     beyond_the_shapes(&inst, "head-only", 0.8, 9903.916380);
+}
+
+/// A head-only strike (the wide spread's `s_nose_204_0`) whose cheapest
+/// optimum known lies a few smooth bumps away from the best the default
+/// multistart's starts reach.
+const HOPPING_HEAD_ONLY: &str = r#"
+[body]
+semi_axes = [5.081694269254478, 0.46246291812764706, 1.0209477065510313]
+[time]
+duration = 0.5620997557475849
+nodes = 20
+[start]
+q = [0, 0, 0, -0.02837327095753156, 0.28438609013748295, -0.2772177437454733]
+qdot = [9.548198644816631, 0.9702960719201013, -0.21560400105388133, -0.13320977711676896, 0, -0.1896333702154348]
+[end]
+nose = [3.3429575054702845, 3.956029399498088, -0.9444312839433341]
+"#;
+
+#[test]
+fn basin_hopping_finds_a_cheaper_optimum_than_every_start_and_only_improves() {
+    let inst = instance::parse(HOPPING_HEAD_ONLY, "hopping").unwrap();
+    let starts = Starts::Multistart(solve::default_starts(&inst));
+    let settings = Settings::default();
+    let plain = solve::solve_hopping(&inst, &starts, &settings, None).unwrap();
+    let r = solve::solve(&inst, &starts, &settings).unwrap();
+    let rounds: Vec<String> = r
+        .hop_rounds
+        .iter()
+        .map(|h| format!("{:.3} → {:?} {}", h.from, h.best, h.improved))
+        .collect();
+    eprintln!(
+        "hopping: plain {:.6} from {}, hopping {:.6} from {} in {:.2} s; rounds {rounds:?}",
+        plain.best.cost, plain.best_start, r.best.cost, r.best_start, r.total_seconds
+    );
+    assert_eq!(plain.best.status, Status::Optimal);
+    assert_eq!(r.best.status, Status::Optimal);
+    assert!(plain.hop_rounds.is_empty() && plain.hops == 0);
+    // The starts are the plain multistart's, the hops come after them.
+    let n = plain.starts.len();
+    assert_eq!(r.starts.len(), n + r.hops);
+    assert_eq!(r.hops, r.hop_rounds.iter().map(|h| h.hops).sum::<usize>());
+    for (a, b) in plain.starts.iter().zip(&r.starts) {
+        assert_eq!(
+            (&a.name, a.objective.to_bits()),
+            (&b.name, b.objective.to_bits())
+        );
+    }
+    assert!(r.starts[n..].iter().all(|s| s.name.starts_with("hop-")));
+    // Cheaper by more than round-off, found by a hop, and hopping went on
+    // until two rounds in a row found nothing cheaper.
+    assert!(
+        r.best.cost < 0.99 * plain.best.cost,
+        "hopping {} vs plain {}",
+        r.best.cost,
+        plain.best.cost
+    );
+    assert!(r.best_start.starts_with("hop-"), "{}", r.best_start);
+    assert!(r.hop_rounds.iter().any(|h| h.improved));
+    let k = r.hop_rounds.len();
+    assert!(k >= 3 && !r.hop_rounds[k - 1].improved && !r.hop_rounds[k - 2].improved);
+    // Every round starts from the best of the rounds before.
+    for w in r.hop_rounds.windows(2) {
+        let next = if w[0].improved {
+            w[0].best.unwrap()
+        } else {
+            w[0].from
+        };
+        assert_eq!(w[1].from.to_bits(), next.to_bits());
+    }
+    // `reached_best` counts every run (starts and hops) at the new optimum.
+    let at_best = r
+        .starts
+        .iter()
+        .filter(|s| {
+            s.status == Status::Optimal
+                && (s.objective - r.best.objective).abs() <= 1e-6 * r.best.objective
+        })
+        .count();
+    assert_eq!(r.reached_best, at_best);
+    assert!(
+        r.starts
+            .iter()
+            .filter(|s| s.reached_best)
+            .all(|s| s.name.starts_with("hop-"))
+    );
+    // The hops' optimum is a head-only strike to the letter of the spec.
+    assert_meets_spec(&inst, &r);
 }

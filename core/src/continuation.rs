@@ -14,6 +14,7 @@
 //! What does not live here: which starts to solve (see [`crate::multistart`],
 //! and the fish's own, which it hands to [`solve_with`]).
 
+use crate::basin_hopping::{self, Hopping, Round};
 use crate::multistart::{self, Multistart, NamedStart, StartRun};
 use crate::ocp::{OcpError, OcpResult, StartPoint};
 use crate::sqp::{Settings, Start, Status};
@@ -32,7 +33,7 @@ pub const REFINE_ITERATIONS: usize = 50;
 /// The best [`REFINED_OPTIMA`] distinct optimal results of a multistart
 /// (objectives apart by more than [`multistart::SAME_OPTIMUM`]), cheapest
 /// first, with the names of their starts.
-pub fn best_distinct(named: &[NamedStart], ms: &Multistart) -> Vec<(String, OcpResult)> {
+pub fn best_distinct(ms: &Multistart) -> Vec<(String, OcpResult)> {
     let mut optima: Vec<(usize, &OcpResult)> = ms
         .results
         .iter()
@@ -43,17 +44,21 @@ pub fn best_distinct(named: &[NamedStart], ms: &Multistart) -> Vec<(String, OcpR
     optima.sort_by(|a, b| a.1.objective.total_cmp(&b.1.objective));
     let mut distinct: Vec<(usize, &OcpResult)> = Vec::new();
     for (i, r) in optima {
-        let seen = distinct.iter().any(|(_, d)| {
-            (r.objective - d.objective).abs()
-                <= multistart::SAME_OPTIMUM * d.objective.abs().max(1.0)
-        });
-        if !seen && distinct.len() < REFINED_OPTIMA {
-            distinct.push((i, r));
+        match distinct
+            .iter()
+            .position(|(_, d)| multistart::same_optimum(r.objective, d.objective))
+        {
+            // An optimum stands for the first run that reached it (a basin
+            // hop that only repeats it to round-off is not its origin).
+            Some(k) if i < distinct[k].0 => distinct[k] = (i, r),
+            Some(_) => {}
+            None if distinct.len() < REFINED_OPTIMA => distinct.push((i, r)),
+            None => {}
         }
     }
     distinct
         .into_iter()
-        .map(|(i, r)| (named[i].name.clone(), r.clone()))
+        .map(|(i, r)| (ms.runs[i].name.clone(), r.clone()))
         .collect()
 }
 
@@ -108,6 +113,8 @@ pub struct Continuation {
     /// The solves on the problem's own grid — the refinements, or the starts
     /// when nothing could be refined; its best is the answer.
     pub last: Multistart,
+    /// The basin hopping on the coarse grid (its hops are runs of `levels[0]`).
+    pub hop_rounds: Vec<Round>,
     /// Problems met on the way: no optimum to refine, or the cheapest coarse
     /// branch lost in a refinement.
     pub warnings: Vec<String>,
@@ -136,13 +143,16 @@ pub fn solve(
         coarse_nodes,
         |nlp| Ok(starts(nlp)),
         |fine, layout, name, coarse| Ok(refinement_start(fine, layout, name, coarse)),
+        None,
     )
 }
 
 /// [`solve`] with the refinement starts built by `refinement(fine,
 /// coarse_layout, name, coarse_optimum)` and fallible start builders (a
 /// problem's own starts, such as the fish's, which seed some starts by
-/// solving other problems first).
+/// solving other problems first); with `hopping`, the coarse multistart is
+/// improved by basin hopping ([`basin_hopping::improve`]) before its best
+/// optima are refined.
 pub fn solve_with<E: From<OcpError>>(
     sys: &dyn System,
     spec: &Spec,
@@ -150,6 +160,7 @@ pub fn solve_with<E: From<OcpError>>(
     coarse_nodes: usize,
     starts: impl Fn(&Dmoc<'_>) -> Result<Vec<NamedStart>, E>,
     refinement: impl Fn(&Dmoc<'_>, &Layout, &str, &OcpResult) -> Result<NamedStart, E>,
+    hopping: Option<&Hopping>,
 ) -> Result<Continuation, E> {
     let t0 = std::time::Instant::now();
     // The problem's own transcription first, so that bad data is reported for it.
@@ -171,6 +182,10 @@ pub fn solve_with<E: From<OcpError>>(
     let mut layout = coarse.layout().clone();
     drop(coarse);
     let mut ms = multistart::solve(sys, &at(coarse_nodes), settings, &named)?;
+    let mut hop_rounds = Vec::new();
+    if let Some(h) = hopping {
+        (ms, hop_rounds) = basin_hopping::improve(sys, &at(coarse_nodes), settings, ms, h)?;
+    }
     let mut levels = vec![Level {
         nodes: coarse_nodes,
         refined: false,
@@ -182,7 +197,7 @@ pub fn solve_with<E: From<OcpError>>(
         ..settings.clone()
     };
     let mut nodes = coarse_nodes;
-    let mut kept: Vec<(String, OcpResult)> = best_distinct(&named, &ms)
+    let mut kept: Vec<(String, OcpResult)> = best_distinct(&ms)
         .into_iter()
         .map(|(name, r)| (format!("{name} (N = {coarse_nodes})"), r))
         .collect();
@@ -208,7 +223,7 @@ pub fn solve_with<E: From<OcpError>>(
             refined: true,
             runs: ms.runs.clone(),
         });
-        kept = best_distinct(&named, &ms);
+        kept = best_distinct(&ms);
     }
     if kept.is_empty() {
         // Nothing optimal to refine (on the coarse grid, or no refinement
@@ -230,6 +245,7 @@ pub fn solve_with<E: From<OcpError>>(
     Ok(Continuation {
         levels,
         last: ms,
+        hop_rounds,
         warnings,
         seconds: t0.elapsed().as_secs_f64(),
     })

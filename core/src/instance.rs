@@ -42,7 +42,7 @@ use toml::{Table, Value};
 
 use crate::sqp::Settings;
 use crate::system::{ParamOverride, SystemInfo};
-use crate::transcription::{FreeTime, Guess, Spec};
+use crate::transcription::{FreeTime, Guess, MAX_NODES, Spec};
 
 /// A parsed instance.
 #[derive(Clone, Debug, PartialEq)]
@@ -248,7 +248,13 @@ pub fn parse_time(
         );
     }
     let nodes = match time.get("nodes") {
-        Some(Value::Integer(i)) if *i >= min_nodes as i64 => *i as usize,
+        Some(Value::Integer(i)) if *i >= min_nodes as i64 && *i <= MAX_NODES as i64 => *i as usize,
+        Some(Value::Integer(i)) if *i > MAX_NODES as i64 => {
+            return cx.err(
+                "[time] nodes",
+                format!("must be at most {MAX_NODES}, got {i}"),
+            );
+        }
         Some(Value::Integer(i)) => {
             return cx.err(
                 "[time] nodes",

@@ -10,6 +10,7 @@
 // stage kernels take the maths' arguments one by one.
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
+pub mod basin_hopping;
 pub mod continuation;
 pub mod discrete_lagrangian;
 pub mod fd_check;

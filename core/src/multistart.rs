@@ -20,6 +20,11 @@ use crate::sqp::{Settings, Solver, Start, Status};
 use crate::system::System;
 use crate::transcription::{Dmoc, Guess, Spec};
 
+/// The most starts one multistart takes: every start is materialized (a
+/// trajectory and its result) before the best is picked, so ten thousand
+/// starts of a large transcription already hold gigabytes.
+pub const MAX_STARTS: usize = 10_000;
+
 /// A start with a name for reports.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NamedStart {
@@ -68,6 +73,28 @@ impl Multistart {
     pub fn reached_best(&self) -> usize {
         self.runs.iter().filter(|r| r.reached_best).count()
     }
+
+    /// Appends the runs of `more` (solved after these); its best becomes the
+    /// best if `takes_best`, and `reached_best` is recounted over all runs.
+    pub fn append(&mut self, more: Multistart, takes_best: bool) {
+        let offset = self.runs.len();
+        if takes_best && let Some(b) = more.best {
+            self.best = Some(offset + b);
+        }
+        self.runs.extend(more.runs);
+        self.results.extend(more.results);
+        self.seconds += more.seconds;
+        let best = self.best_result().map(|r| r.objective);
+        for run in &mut self.runs {
+            run.reached_best = run.status == Status::Optimal
+                && best.is_some_and(|b| same_optimum(run.objective, b));
+        }
+    }
+}
+
+/// Whether two objectives are the same optimum ([`SAME_OPTIMUM`]).
+pub fn same_optimum(a: f64, b: f64) -> bool {
+    (a - b).abs() <= SAME_OPTIMUM * b.abs().max(1.0)
 }
 
 /// The seed of random start 0 (start `i` is seeded with `RANDOM_SEED + i`).
@@ -189,9 +216,7 @@ pub fn solve(
                 iterations: r.iterations,
                 solve_seconds: r.solve_seconds,
                 reached_best: r.status == Status::Optimal
-                    && best_objective.is_some_and(|b| {
-                        (r.objective - b).abs() <= SAME_OPTIMUM * b.abs().max(1.0)
-                    }),
+                    && best_objective.is_some_and(|b| same_optimum(r.objective, b)),
             },
             Err(_) => StartRun {
                 name: s.name.clone(),

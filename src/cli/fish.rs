@@ -2,12 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
+use dmoc::multistart::MAX_STARTS;
 use dmoc::plot::{Chart, Series, write_svg};
 use dmoc::problems::fish::body::Body;
 use dmoc::problems::fish::instance::{self, Actuation, FishInstance};
 use dmoc::problems::fish::solve::{self, Starts, StrikeResult, TrajectoryGuess};
 use dmoc::sqp::{Settings, Status};
-use dmoc::transcription::Guess;
+use dmoc::transcription::{Guess, MAX_NODES};
 
 use super::common::{CliError, write_file};
 
@@ -57,6 +58,12 @@ pub struct StrikeArgs {
     /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated; 12 underactuated; 17 without a surge force at fixed duration and for a head-only terminal; plus 8 pitch-over turns, fully actuated or without a surge force, when the heading turns by 0.9 rad or more; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
+    /// Perturbed starts per round of basin hopping after the multistart:
+    /// smooth bumps around the best optimum so far, solved, the centre moved
+    /// to a cheaper one; rounds until two in a row find nothing cheaper, at
+    /// most 6 (default 8; 0: no hopping; a single --guess never hops).
+    #[arg(long)]
+    hops: Option<usize>,
     /// Run the multistart on the instance's own nodes even above 40 (by
     /// default a finer instance is solved by continuation in N: the
     /// multistart at 40 nodes, then its best three distinct optima refined
@@ -144,8 +151,10 @@ fn body(l: &[f64], json: bool) -> Result<i32, CliError> {
 fn strike(a: StrikeArgs) -> Result<i32, CliError> {
     let mut inst = load(a.instance.as_deref())?;
     if let Some(n) = a.nodes {
-        if n < 3 {
-            return Err(CliError(format!("--nodes must be at least 3, got {n}")));
+        if !(3..=MAX_NODES).contains(&n) {
+            return Err(CliError(format!(
+                "--nodes must be at least 3 and at most {MAX_NODES}, got {n}"
+            )));
         }
         inst = inst.with_nodes(n);
     }
@@ -181,6 +190,11 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
     if a.multistart == Some(0) {
         return Err(CliError("--multistart needs at least 1 start".into()));
     }
+    if a.multistart.is_some_and(|k| k > MAX_STARTS) {
+        return Err(CliError(format!(
+            "--multistart takes at most {MAX_STARTS} starts"
+        )));
+    }
     if a.repeat == 0 {
         return Err(CliError("--repeat needs at least 1 solve".into()));
     }
@@ -188,9 +202,18 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
         verbose: a.verbose,
         ..Settings::default()
     };
-    let mut r = solve::solve(&inst, &starts, &settings)?;
+    let mut hopping = solve::hopping(&inst);
+    if let Some(h) = a.hops {
+        if a.guess.is_some() {
+            return Err(CliError(
+                "--hops hops around a multistart's optimum: not with --guess".into(),
+            ));
+        }
+        hopping.hops = h;
+    }
+    let mut r = solve::solve_hopping(&inst, &starts, &settings, Some(&hopping))?;
     for _ in 1..a.repeat {
-        let again = solve::solve(&inst, &starts, &settings)?;
+        let again = solve::solve_hopping(&inst, &starts, &settings, Some(&hopping))?;
         if again.best.objective.to_bits() != r.best.objective.to_bits() {
             return Err(CliError(format!(
                 "--repeat: a repeated solve reached objective {} instead of {} (nondeterminism)",
@@ -257,17 +280,37 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
         b.iterations,
         1e3 * b.solve_seconds
     );
+    let starts = &r.starts[..r.starts.len() - r.hops];
+    let runs = if r.hops == 0 {
+        format!("{} starts", starts.len())
+    } else {
+        format!("{} starts and {} hops", starts.len(), r.hops)
+    };
     say!(
-        "  best of {} starts: {} — reached by {} of {} ({:.1} ms in all)",
-        r.starts.len(),
+        "  best of {runs}: {} — reached by {} of {} ({:.1} ms in all)",
         r.best_start,
         r.reached_best,
         r.starts.len(),
         1e3 * r.total_seconds
     );
     if r.starts.len() > 1 {
-        for s in &r.starts {
+        // The starts one line each, then the hops one line per round.
+        for s in starts {
             say!("{}", super::common::start_line(s));
+        }
+    }
+    if !r.hop_rounds.is_empty() {
+        let grid = if r.hops == 0 { " (coarse grid)" } else { "" };
+        for (i, h) in r.hop_rounds.iter().enumerate() {
+            say!(
+                "    hop round {}{grid}: {} hops around {:.6}: best {}{}",
+                i + 1,
+                h.hops,
+                h.from,
+                h.best
+                    .map_or("none optimal".to_string(), |b| format!("{b:.6}")),
+                if h.improved { "  (improved)" } else { "" }
+            );
         }
     }
     say!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);

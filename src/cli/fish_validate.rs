@@ -13,6 +13,7 @@ use dmoc::problems::fish::validation::{
     Kirchhoff, fitted_order, forward_discrepancy, inverse_discrepancy,
 };
 use dmoc::sqp::{Settings, Status};
+use dmoc::transcription::MAX_NODES;
 
 use super::common::{CliError, write_file};
 use super::fish::{ValidateArgs, load};
@@ -40,6 +41,11 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         return Err(CliError(
             "--nodes: the inverse check needs at least 4 nodes".into(),
         ));
+    }
+    if let Some(n) = a.nodes.iter().find(|&&n| n > MAX_NODES) {
+        return Err(CliError(format!(
+            "--nodes: at most {MAX_NODES} nodes, got {n}"
+        )));
     }
     let settings = Settings::default();
     let reference = solve::solve(

@@ -2,9 +2,10 @@
 
 use std::path::PathBuf;
 
+use dmoc::multistart::MAX_STARTS;
 use dmoc::ocp::{self, OcpResult, StartPoint};
 use dmoc::sqp::Status;
-use dmoc::transcription::{Dmoc, Guess};
+use dmoc::transcription::{Dmoc, Guess, MAX_NODES};
 use dmoc::{continuation, multistart};
 
 use super::common::{CliError, find, load_instance, parse_param, start_line, write_file};
@@ -66,8 +67,10 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     let mut inst = load_instance(entry, a.instance.as_deref())?;
     inst.params.extend(a.params.iter().cloned());
     if let Some(n) = a.nodes {
-        if n < 2 {
-            return Err(CliError(format!("--nodes must be at least 2, got {n}")));
+        if !(2..=MAX_NODES).contains(&n) {
+            return Err(CliError(format!(
+                "--nodes must be at least 2 and at most {MAX_NODES}, got {n}"
+            )));
         }
         inst.spec.nodes = n;
     }
@@ -87,6 +90,11 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     };
     if a.multistart == 0 {
         return Err(CliError("--multistart needs at least 1 start".into()));
+    }
+    if a.multistart > MAX_STARTS {
+        return Err(CliError(format!(
+            "--multistart takes at most {MAX_STARTS} starts"
+        )));
     }
     if let Some(n0) = a.coarse_nodes
         && !(3..inst.spec.nodes).contains(&n0)

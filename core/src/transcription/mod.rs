@@ -14,7 +14,7 @@ pub mod trajectory;
 
 pub use dmoc::Dmoc;
 pub use layout::Layout;
-pub use spec::{FreeTime, Spec, TranscriptionError};
+pub use spec::{FreeTime, MAX_NODES, Spec, TranscriptionError};
 pub use trajectory::{Guess, Trajectory};
 
 #[cfg(test)]

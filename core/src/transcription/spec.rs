@@ -3,6 +3,11 @@
 
 use crate::system::{System, TerminalConfiguration, TerminalVelocity, TimeMode};
 
+/// The most nodes a transcription takes: at `N = 10⁵` a twelve-variable
+/// system already has over a million unknowns and a KKT factor of about a
+/// gigabyte; a larger `N` (a typo, most likely) would fail in allocation.
+pub const MAX_NODES: usize = 100_000;
+
 /// A free horizon: `h` is an unknown with `T_min ≤ (N−1) h ≤ T_max`, and the
 /// objective gains `w_T (N−1) h` (fish spec §5, time-free).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -18,7 +23,7 @@ pub struct FreeTime {
 /// Everything an instance gives the transcription.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Spec {
-    /// The number of nodes `N` (at least 2).
+    /// The number of nodes `N` (at least 2, at most [`MAX_NODES`]).
     pub nodes: usize,
     /// The duration `t_F − t_I`; with a free horizon, the initial guess.
     pub duration: f64,
@@ -134,6 +139,12 @@ impl Spec {
         if self.nodes < 2 {
             return range(format!(
                 "the number of nodes must be at least 2, got {}",
+                self.nodes
+            ));
+        }
+        if self.nodes > MAX_NODES {
+            return range(format!(
+                "the number of nodes must be at most {MAX_NODES}, got {}",
                 self.nodes
             ));
         }

@@ -414,6 +414,10 @@ mod tests {
             ),
             (with("nodes = 40", "nodes = 40.5"), "expected an integer"),
             (
+                with("nodes = 40", "nodes = 100000000000"),
+                "[time] nodes: must be at most 100000",
+            ),
+            (
                 with("duration = 0.6333", "duration = -1.0"),
                 "[time] duration: must be positive",
             ),

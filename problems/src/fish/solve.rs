@@ -24,6 +24,7 @@
 use std::f64::consts::PI;
 
 use dmoc_core::Real;
+use dmoc_core::basin_hopping::{self, Hopping, Round};
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc_core::rotation::euler_xyz;
@@ -251,6 +252,11 @@ pub struct StrikeResult {
     pub pitch_bound_active: bool,
     /// Things a user should know (under-resolution, pitch bound).
     pub warnings: Vec<String>,
+    /// The rounds of basin hopping after the multistart, if any (on the
+    /// coarse grid of a continuation, whose `starts` are its refinements).
+    pub hop_rounds: Vec<Round>,
+    /// How many of `starts` are hops (`hop-R.J`): its last ones.
+    pub hops: usize,
 }
 
 /// The problem file's system for the instance's variant.
@@ -545,21 +551,66 @@ fn terminal_orientation_starts(
         .collect()
 }
 
-/// Solves a fish instance from the given starts.
+/// The largest perturbation of a basin hop, as a fraction of
+/// [`RANDOM_AMPLITUDES`]: half-sine bumps of at most `0.1 l1` in position,
+/// 0.3 rad in roll and yaw, 0.15 rad in pitch. Measured against the plain
+/// multistart on 204 random instances (BENCHMARKS.md, "Basin hopping"):
+/// with 0.2, 8 hops a round and
+/// a patience of 2 rounds, cheaper optima on 20 (by up to 19 %) and never a
+/// costlier one, for about 1.3–1.6 × the time; with 0.3 or 0.5 the wide
+/// spread's optima were costlier on the whole and the hops slower.
+pub const HOP_AMPLITUDE: f64 = 0.2;
+
+/// The default basin hopping of a fish multistart ([`basin_hopping`]):
+/// [`Hopping::around`] with [`HOP_AMPLITUDE`] times [`RANDOM_AMPLITUDES`].
+pub fn hopping(inst: &FishInstance) -> Hopping {
+    let l1 = inst.body.semi_axes[0];
+    Hopping::around(
+        RANDOM_AMPLITUDES
+            .iter()
+            .map(|a| HOP_AMPLITUDE * a)
+            .collect(),
+        vec![l1, l1, l1, 1.0, 1.0, 1.0],
+    )
+}
+
+/// Solves a fish instance from the given starts; a multistart (also the
+/// coarse one of a continuation) then hops around its best optimum with
+/// [`hopping`].
 pub fn solve(
     inst: &FishInstance,
     starts: &Starts,
     settings: &Settings,
 ) -> Result<StrikeResult, FishError> {
+    solve_hopping(inst, starts, settings, Some(&hopping(inst)))
+}
+
+/// [`solve`] with the given basin hopping after a multistart (`None`: none).
+pub fn solve_hopping(
+    inst: &FishInstance,
+    starts: &Starts,
+    settings: &Settings,
+    hopping: Option<&Hopping>,
+) -> Result<StrikeResult, FishError> {
     let t0 = std::time::Instant::now();
     if let Starts::Continuation(k) = starts {
         if inst.spec.nodes <= COARSE_NODES {
-            return solve(inst, &Starts::Multistart(*k), settings);
+            return solve_hopping(inst, &Starts::Multistart(*k), settings, hopping);
         }
-        return continuation(inst, *k, settings);
+        return continuation(inst, *k, settings, hopping);
     }
     let ms = solve_all(inst, starts, settings)?;
-    report(inst, ms, t0)
+    let (ms, rounds) = match (starts, hopping) {
+        (Starts::Multistart(_), Some(h)) => {
+            let sys = build_system(inst)?;
+            basin_hopping::improve(sys.as_ref(), &inst.spec, settings, ms, h)?
+        }
+        _ => (ms, Vec::new()),
+    };
+    let mut r = report(inst, ms, t0)?;
+    r.hops = rounds.iter().map(|h| h.hops).sum();
+    r.hop_rounds = rounds;
+    Ok(r)
 }
 
 /// The named starts of `starts` on `inst` (those of the multistart for
@@ -589,7 +640,7 @@ fn named_starts(
         // With the pitch-over turns when the strike turns far: without them
         // the seed took half the time on 36 wide-spread `rua` and `eua`
         // strikes, and two defaults ended costlier (by 3.4 % and 10.6 %).
-        if let Ok(r) = solve(&full, &Starts::Multistart(2), settings) {
+        if let Ok(r) = solve_hopping(&full, &Starts::Multistart(2), settings, None) {
             named.push(trajectory_start(
                 inst,
                 nlp,
@@ -618,7 +669,7 @@ fn named_starts(
     if let (Starts::Multistart(k) | Starts::Continuation(k), Variant::TimeFree) =
         (starts, inst.variant)
         && inst.actuation.mask != Actuation::FULL.mask
-        && let Ok(r) = solve(
+        && let Ok(r) = solve_hopping(
             &inst.with_fixed_duration(),
             &Starts::Multistart(*k),
             &Settings {
@@ -626,6 +677,7 @@ fn named_starts(
                 verbose: false,
                 ..settings.clone()
             },
+            None,
         )
     {
         named.push(trajectory_start(
@@ -652,6 +704,7 @@ fn continuation(
     inst: &FishInstance,
     k: usize,
     settings: &Settings,
+    hopping: Option<&Hopping>,
 ) -> Result<StrikeResult, FishError> {
     let t0 = std::time::Instant::now();
     let sys = build_system(inst)?;
@@ -676,9 +729,11 @@ fn continuation(
             }
             Ok(start)
         },
+        hopping,
     )?;
     let mut r = report(inst, c.last, t0)?;
     r.warnings.extend(c.warnings);
+    r.hop_rounds = c.hop_rounds;
     Ok(r)
 }
 
@@ -782,6 +837,8 @@ fn record(
         total_seconds,
         pitch_bound_active,
         warnings,
+        hop_rounds: Vec::new(),
+        hops: 0,
         best,
     }
 }

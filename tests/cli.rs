@@ -441,31 +441,36 @@ fn bad_command_lines_exit_2_with_a_message() {
     assert_eq!(r.code, 2, "{}", r.describe());
     assert!(r.stderr.contains("--nodes"), "{}", r.describe());
 
-    // A node count beyond `MAX_NODES` is refused before anything is allocated.
-    for cmd in [
-        &["solve", "pendulum", "--nodes", "100000000000"][..],
-        &["fish", "strike", "--nodes", "100000000000"][..],
-        &["fish", "validate", "--nodes", "10,100000000000"][..],
-    ] {
+    // Sizes beyond `MAX_NODES` and `MAX_STARTS` are refused before anything
+    // is allocated.
+    let too_big: [(&[&str], &[&str]); 5] = [
+        (
+            &["solve", "pendulum", "--nodes", "100000000000"],
+            &["--nodes", "at most 100000"],
+        ),
+        (
+            &["fish", "strike", "--nodes", "100000000000"],
+            &["--nodes", "at most 100000"],
+        ),
+        (
+            &["fish", "validate", "--nodes", "10,100000000000"],
+            &["--nodes", "at most 100000"],
+        ),
+        (
+            &["solve", "pendulum", "--multistart", "100000000"],
+            &["--multistart takes at most 10000"],
+        ),
+        (
+            &["fish", "strike", "--multistart", "100000000"],
+            &["--multistart takes at most 10000"],
+        ),
+    ];
+    for (cmd, says) in too_big {
         let r = dmoc(cmd);
-        println!("too many nodes: {}", r.stderr.trim());
+        println!("too big: {}", r.stderr.trim());
         assert_eq!(r.code, 2, "{}", r.describe());
         assert!(
-            r.stderr.contains("--nodes") && r.stderr.contains("at most 100000"),
-            "{}",
-            r.describe()
-        );
-    }
-
-    for cmd in [
-        &["solve", "pendulum", "--multistart", "100000000"][..],
-        &["fish", "strike", "--multistart", "100000000"][..],
-    ] {
-        let r = dmoc(cmd);
-        println!("too many starts: {}", r.stderr.trim());
-        assert_eq!(r.code, 2, "{}", r.describe());
-        assert!(
-            r.stderr.contains("--multistart takes at most 10000"),
+            says.iter().all(|w| r.stderr.contains(w)),
             "{}",
             r.describe()
         );

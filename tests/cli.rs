@@ -277,6 +277,36 @@ fn solve_with_a_multistart_lists_its_starts_and_keeps_the_best() {
     assert_eq!(v["status"], "optimal");
     // The quadratic guess's optimum (64.06) is cheaper than the linear one's (73.77).
     assert!(num(&v, "objective") < 64.1, "{}", v["objective"]);
+    // Basin hopping around that optimum finds a cheaper one (63.55, cheaper
+    // than the best of twelve plain starts, 63.90), and lists its rounds.
+    let hopped = TempFile::new("H.json");
+    let h = dmoc(&[
+        "solve",
+        "double_pendulum",
+        "--multistart",
+        "4",
+        "--hops",
+        "8",
+        "--out",
+        hopped.arg(),
+    ]);
+    assert_eq!(h.code, 0, "{}", h.describe());
+    println!("{}", h.stdout.trim());
+    assert!(h.stdout.contains("best of 4 starts and "), "{}", h.stdout);
+    assert!(
+        h.stdout.contains("hop round 1: 8 hops around 64.06"),
+        "{}",
+        h.stdout
+    );
+    assert!(h.stdout.contains("(improved)"), "{}", h.stdout);
+    let hv = hopped.json();
+    assert_eq!(hv["status"], "optimal");
+    assert!(
+        num(&hv, "objective") < num(&v, "objective") - 0.1,
+        "{} vs {}",
+        hv["objective"],
+        v["objective"]
+    );
     let bad = dmoc(&["solve", "pendulum", "--multistart", "0"]);
     assert_eq!(bad.code, 2, "{}", bad.describe());
     assert!(bad.stderr.contains("--multistart"), "{}", bad.stderr);

@@ -73,6 +73,19 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
         .map_err(|e| CliError(format!("cannot write {}: {e}", path.display())))
 }
 
+/// One round of basin hopping, as a line under the starts.
+pub fn round_line(i: usize, grid: &str, h: &dmoc::basin_hopping::Round) -> String {
+    format!(
+        "    hop round {}{grid}: {} hops around {:.6}: best {}{}",
+        i + 1,
+        h.hops,
+        h.from,
+        h.best
+            .map_or("none optimal".to_string(), |b| format!("{b:.6}")),
+        if h.improved { "  (improved)" } else { "" }
+    )
+}
+
 /// One start of a multistart as a report line: name, status, objective,
 /// iterations, time, and `*` when it reached the best optimum.
 pub fn start_line(s: &dmoc::multistart::StartRun) -> String {

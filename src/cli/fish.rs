@@ -302,15 +302,7 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
     if !r.hop_rounds.is_empty() {
         let grid = if r.hops == 0 { " (coarse grid)" } else { "" };
         for (i, h) in r.hop_rounds.iter().enumerate() {
-            say!(
-                "    hop round {}{grid}: {} hops around {:.6}: best {}{}",
-                i + 1,
-                h.hops,
-                h.from,
-                h.best
-                    .map_or("none optimal".to_string(), |b| format!("{b:.6}")),
-                if h.improved { "  (improved)" } else { "" }
-            );
+            say!("{}", super::common::round_line(i, grid, h));
         }
     }
     say!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);

@@ -2,13 +2,16 @@
 
 use std::path::PathBuf;
 
+use dmoc::basin_hopping::{self, Hopping};
 use dmoc::multistart::MAX_STARTS;
-use dmoc::ocp::{self, OcpResult, StartPoint};
+use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc::sqp::Status;
 use dmoc::transcription::{Dmoc, Guess, MAX_NODES};
 use dmoc::{continuation, multistart};
 
-use super::common::{CliError, find, load_instance, parse_param, start_line, write_file};
+use super::common::{
+    CliError, find, load_instance, parse_param, round_line, start_line, write_file,
+};
 
 /// The initial guess shapes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -44,6 +47,12 @@ pub struct Args {
     /// coordinate). Default 1: a single solve from the guess.
     #[arg(long, default_value_t = 1)]
     multistart: usize,
+    /// Basin hopping after a multistart: rounds of this many seeded smooth
+    /// perturbations (up to 0.2 units per coordinate) of the best optimum
+    /// so far, the centre moved to a cheaper one, until two rounds in a row
+    /// find nothing cheaper (at most 6). Default 0: none.
+    #[arg(long, default_value_t = 0)]
+    hops: usize,
     /// Continuation in N: solve the starts on a grid of this many nodes,
     /// then refine the best three distinct optima on grids twice as fine at
     /// a time up to N, each from the optimum of the grid before (trajectory
@@ -108,17 +117,17 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     let mut warnings = Vec::new();
     let result = match a.coarse_nodes {
         Some(n0) => {
-            let (r, w) = continued(sys.as_ref(), &inst, guess, a.multistart, n0)?;
+            let (r, w) = continued(sys.as_ref(), &inst, guess, a.multistart, a.hops, n0)?;
             warnings.extend(w);
             r
         }
-        None if a.multistart == 1 => ocp::solve(
+        None if a.multistart == 1 && a.hops == 0 => ocp::solve(
             sys.as_ref(),
             &inst.spec,
             &inst.settings,
             &StartPoint::Guess(guess),
         )?,
-        None => best_of_starts(sys.as_ref(), &inst, guess, a.multistart)?,
+        None => best_of_starts(sys.as_ref(), &inst, guess, a.multistart, a.hops)?,
     };
     warnings.extend(ocp::resolution_warnings(&result));
     say!(
@@ -175,20 +184,51 @@ fn best_of_starts(
     inst: &dmoc::instance::Instance,
     guess: Guess,
     k: usize,
+    hops: usize,
 ) -> Result<OcpResult, CliError> {
     let nlp = Dmoc::new(sys, inst.spec.clone()).map_err(|e| CliError(e.to_string()))?;
     let starts = multistart::generic_starts(&nlp, guess, k);
-    let ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
-    for run in &ms.runs {
+    let mut ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
+    let rounds;
+    (ms, rounds) = basin_hopping::improve(
+        sys,
+        &inst.spec,
+        &inst.settings,
+        ms,
+        &hopping(hops, nlp.layout().n),
+    )?;
+    for run in &ms.runs[..k] {
         say!("{}", start_line(run));
     }
+    for (i, h) in rounds.iter().enumerate() {
+        say!("{}", round_line(i, "", h));
+    }
+    let runs = ms.runs.len();
     say!(
-        "best of {k} starts: reached by {} of {k} ({:.1} ms in all)",
+        "best of {k} starts{}: reached by {} of {runs} ({:.1} ms in all)",
+        if runs > k {
+            format!(" and {} hops", runs - k)
+        } else {
+            String::new()
+        },
         ms.reached_best(),
         1e3 * ms.seconds
     );
-    pick(ms, k)
+    pick(ms, runs)
 }
+
+/// `hops` hops a round over `n` coordinates of [`HOP_AMPLITUDE`].
+fn hopping(hops: usize, n: usize) -> Hopping {
+    Hopping {
+        hops,
+        ..Hopping::around(vec![HOP_AMPLITUDE; n], vec![1.0; n])
+    }
+}
+
+/// The largest perturbation of a `dmoc solve` basin hop per coordinate, in
+/// its own unit (rad or m): a fifth of [`multistart::GENERIC_AMPLITUDE`], the
+/// fish's ratio of hop to random-start amplitudes.
+const HOP_AMPLITUDE: f64 = 0.2 * multistart::GENERIC_AMPLITUDE;
 
 /// The continuation of `dmoc solve --coarse-nodes`: the generic starts on
 /// the coarse grid, their best distinct optima refined up to N, a block of
@@ -198,16 +238,29 @@ fn continued(
     inst: &dmoc::instance::Instance,
     guess: Guess,
     k: usize,
+    hops: usize,
     coarse_nodes: usize,
 ) -> Result<(OcpResult, Vec<String>), CliError> {
-    let c = continuation::solve(sys, &inst.spec, &inst.settings, coarse_nodes, |nlp| {
-        multistart::generic_starts(nlp, guess, k)
-    })?;
+    let n = sys.info().coords.len();
+    let c = continuation::solve_with(
+        sys,
+        &inst.spec,
+        &inst.settings,
+        coarse_nodes,
+        |nlp| Ok::<_, OcpError>(multistart::generic_starts(nlp, guess, k)),
+        |fine, layout, name, coarse| Ok(continuation::refinement_start(fine, layout, name, coarse)),
+        (hops > 0).then(|| hopping(hops, n)).as_ref(),
+    )?;
     let what = |l: &continuation::Level| if l.refined { "refinements" } else { "starts" };
-    for level in &c.levels {
+    for (l, level) in c.levels.iter().enumerate() {
         say!("N = {}: {} {}", level.nodes, level.runs.len(), what(level));
         for run in &level.runs {
             say!("{}", start_line(run));
+        }
+        if l == 0 {
+            for (i, h) in c.hop_rounds.iter().enumerate() {
+                say!("{}", round_line(i, "", h));
+            }
         }
     }
     say!(

@@ -32,7 +32,7 @@ pub const REFINE_ITERATIONS: usize = 50;
 
 /// The best [`REFINED_OPTIMA`] distinct optimal results of a multistart
 /// (objectives apart by more than [`multistart::SAME_OPTIMUM`]), cheapest
-/// first, with the names of their starts.
+/// first, each with the name of the first run that reached it.
 pub fn best_distinct(ms: &Multistart) -> Vec<(String, OcpResult)> {
     let mut optima: Vec<(usize, &OcpResult)> = ms
         .results

@@ -599,10 +599,10 @@ pub fn solve_hopping(
         }
         return continuation(inst, *k, settings, hopping);
     }
-    let ms = solve_all(inst, starts, settings)?;
+    let sys = build_system(inst)?;
+    let ms = solve_all(inst, sys.as_ref(), starts, settings)?;
     let (ms, rounds) = match (starts, hopping) {
         (Starts::Multistart(_), Some(h)) => {
-            let sys = build_system(inst)?;
             basin_hopping::improve(sys.as_ref(), &inst.spec, settings, ms, h)?
         }
         _ => (ms, Vec::new()),
@@ -740,19 +740,14 @@ fn continuation(
 /// Every start of `starts` solved, in parallel.
 fn solve_all(
     inst: &FishInstance,
+    sys: &dyn System,
     starts: &Starts,
     settings: &Settings,
 ) -> Result<multistart::Multistart, FishError> {
-    let sys = build_system(inst)?;
-    let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone())?;
+    let nlp = Dmoc::new(sys, inst.spec.clone())?;
     let named = named_starts(inst, &nlp, starts, settings)?;
     drop(nlp);
-    Ok(multistart::solve(
-        sys.as_ref(),
-        &inst.spec,
-        settings,
-        &named,
-    )?)
+    Ok(multistart::solve(sys, &inst.spec, settings, &named)?)
 }
 
 /// The best result of a multistart, as a [`StrikeResult`].

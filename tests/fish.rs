@@ -686,7 +686,8 @@ mode = "eua"
 "#;
 
 #[test]
-fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_wild_ones_stop_early() {
+fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_goes_on_from_reset_multipliers()
+ {
     let inst = instance::parse(WILD_TURNS_EUA, "eua far turn").unwrap();
     assert!(solve::adds_pitch_over_turns(&inst));
     let r = solve_defaults_ending(
@@ -704,14 +705,47 @@ fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_wild_ones_stop_early()
         "cost {}",
         r.best.cost
     );
-    // Diverged: stopped after 20 QP steps at a huge penalty, not hundreds.
+    // The wild `pitch-over-, roll+` diverges (20 QP steps in a row at a
+    // penalty above 1e14): without the reset of blown-up multipliers it
+    // stops there, not hundreds of iterations later; with it (the default)
+    // it goes on from least-squares multipliers to an optimum.
     let wild = r
         .starts
         .iter()
         .find(|s| s.name == "pitch-over-, roll+")
         .unwrap();
-    assert_eq!(wild.status, Status::NumericalError);
-    assert!(wild.iterations <= 40, "{} iterations", wild.iterations);
+    assert_eq!(wild.status, Status::Optimal);
+    assert!(wild.objective > r.best.objective);
+    let no_resets = Settings {
+        max_multiplier_resets: 0,
+        ..Settings::default()
+    };
+    let (name, bumps) = solve::PITCH_OVER_TURNS[0];
+    assert_eq!(name, "pitch-over-, roll+");
+    let sys = solve::build_system(&inst).unwrap();
+    let mut nlp = dmoc::transcription::Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    let mut x = nlp.guess(Guess::Linear, None);
+    for (c, a) in bumps {
+        nlp.add_sine(&mut x, c, 1, a);
+    }
+    nlp.clamp(&mut x);
+    let start = dmoc::sqp::Start::cold(x);
+    let stopped = dmoc::sqp::solve(&mut nlp, &start, &no_resets).unwrap();
+    assert_eq!(
+        stopped.status,
+        Status::NumericalError,
+        "{}",
+        stopped.message
+    );
+    assert!(stopped.message.contains("diverged"), "{}", stopped.message);
+    assert!(
+        stopped.iterations <= 40,
+        "{} iterations",
+        stopped.iterations
+    );
+    let went_on = dmoc::sqp::solve(&mut nlp, &start, &Settings::default()).unwrap();
+    assert_eq!(went_on.status, Status::Optimal, "{}", went_on.message);
+    assert_eq!(went_on.objective, wild.objective);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }
@@ -1086,8 +1120,8 @@ nose = [4.713793048383865, 1.1140434347066033, 0.17443896712535678]
 mode = "full"
 "#;
 
-/// One plain solve of `STALLING_HEAD_ONLY` from `random-(k + 1)`.
-fn solve_stalling_head_only_from(k: usize) -> dmoc::sqp::SolveResult {
+/// One plain solve of `STALLING_HEAD_ONLY` from `random-(k + 1)` with `settings`.
+fn solve_stalling_head_only_from(k: usize, settings: &Settings) -> dmoc::sqp::SolveResult {
     use dmoc::transcription::Dmoc;
     let inst = instance::parse(STALLING_HEAD_ONLY, "head-only").unwrap();
     let sys = solve::build_system(&inst).unwrap();
@@ -1096,7 +1130,7 @@ fn solve_stalling_head_only_from(k: usize) -> dmoc::sqp::SolveResult {
         dmoc::ocp::StartPoint::Point(s) => s.x,
         other => panic!("a random start is a point, not {other:?}"),
     };
-    let r = dmoc::sqp::solve(&mut nlp, &dmoc::sqp::Start::cold(x), &Settings::default()).unwrap();
+    let r = dmoc::sqp::solve(&mut nlp, &dmoc::sqp::Start::cold(x), settings).unwrap();
     eprintln!(
         "random-{}: {} after {} iterations: {}",
         k + 1,
@@ -1108,12 +1142,17 @@ fn solve_stalling_head_only_from(k: usize) -> dmoc::sqp::SolveResult {
 }
 
 #[test]
-fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limit() {
+fn a_stalled_solve_stops_as_numerical_trouble_or_goes_on_from_reset_multipliers() {
     // From `random-7`, the multipliers blow up (penalty 9e16) and the line
     // search accepts only α = 7e-9; without the stall test such iterations
     // (a QP each) ran to the limit of 500 (from `random-9` before the
-    // supernodal solve of `sqp::supernodal`, 13 s).
-    let r = solve_stalling_head_only_from(6);
+    // supernodal solve of `sqp::supernodal`, 13 s). Without the reset of
+    // blown-up multipliers the stall ends the solve:
+    let no_resets = Settings {
+        max_multiplier_resets: 0,
+        ..Settings::default()
+    };
+    let r = solve_stalling_head_only_from(6, &no_resets);
     assert_eq!(r.status, Status::NumericalError, "{}", r.message);
     assert!(r.message.contains("stalled"), "{}", r.message);
     assert!(r.iterations < 100, "{} iterations", r.iterations);
@@ -1132,6 +1171,17 @@ fn a_solve_that_stalls_stops_as_numerical_trouble_instead_of_running_to_the_limi
     let f: Vec<f64> = steps.iter().map(|s| s.objective).collect();
     let spread = f.iter().fold(0.0f64, |a, v| a.max((v - f[0]).abs()));
     assert!(spread <= 1e-9 * f[0].abs(), "objective spread {spread}");
+    // By default the stall resets the multipliers to their least-squares
+    // estimate (their size was 10⁶ times it), and the solve goes on to an
+    // optimum from the same stalled point.
+    let reset = solve_stalling_head_only_from(6, &Settings::default());
+    assert_eq!(reset.status, Status::Optimal, "{}", reset.message);
+    assert!(reset.iterations > r.iterations, "{}", reset.iterations);
+    assert_eq!(
+        reset.log[..r.iterations - 1],
+        r.log[..r.iterations - 1],
+        "the same iterations up to the stall"
+    );
 }
 
 #[test]
@@ -1227,4 +1277,88 @@ fn basin_hopping_finds_a_cheaper_optimum_than_every_start_and_only_improves() {
     );
     // The hops' optimum is a head-only strike to the letter of the spec.
     assert_meets_spec(&inst, &r);
+}
+
+/// A wide-spread `eua` strike (`robustness.py --spread wide --seed 301`,
+/// instance 0) whose pitch-over turn `pitch-over+, yaw+` starts where no
+/// step can be computed: the working-set step does not solve the QP, and
+/// clarabel fails on it (`InsufficientProgress`).
+const RESTORED_EUA: &str = r#"
+[body]
+semi_axes = [4.34354783238378, 0.355137717110963, 1.0026601612601396]
+[time]
+duration = 0.4669510289948566
+nodes = 30
+[start]
+q = [0, 0, 0, 0.15082989745859837, 0.37562808623299737, 0.1599692349434823]
+qdot = [10.512388091953168, 1.224359157918895, -1.5796330512348256, -0.06934664584145978, 0, -0.4147667916980513]
+[end]
+q = [-2.9200868478047237, -2.362657709126778, 0.8731817533488329, -0.19386707586566354, 0.24325244599390672, 1.9716380379453273]
+[actuation]
+mode = "eua"
+"#;
+
+#[test]
+fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
+    use dmoc::sqp::{Start, StepKind};
+    use dmoc::transcription::Dmoc;
+    let inst = instance::parse(RESTORED_EUA, "eua").unwrap();
+    let sys = solve::build_system(&inst).unwrap();
+    let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    let (name, bumps) = solve::PITCH_OVER_TURNS[6];
+    assert_eq!(name, "pitch-over+, yaw+");
+    let mut x = nlp.guess(Guess::Linear, None);
+    for (c, a) in bumps {
+        nlp.add_sine(&mut x, c, 1, a);
+    }
+    nlp.clamp(&mut x);
+    // Without restoration the solve ends where it starts.
+    let without = Settings {
+        max_restorations: 0,
+        ..Settings::default()
+    };
+    let r0 = dmoc::sqp::solve(&mut nlp, &Start::cold(x.clone()), &without).unwrap();
+    eprintln!(
+        "without restoration: {} after {} iterations: {}",
+        r0.status, r0.iterations, r0.message
+    );
+    assert_eq!(r0.status, Status::NumericalError, "{}", r0.message);
+    assert_eq!(r0.iterations, 0);
+    assert!(r0.message.contains("no search direction"), "{}", r0.message);
+    // With it, Levenberg–Marquardt steps cut the violation to a tenth, and
+    // the SQP goes on from there to an optimum.
+    let r = dmoc::sqp::solve(&mut nlp, &Start::cold(x.clone()), &Settings::default()).unwrap();
+    eprintln!(
+        "with restoration: {} after {} iterations, objective {:.6}",
+        r.status, r.iterations, r.objective
+    );
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert_eq!(r.log[0].step_kind, Some(StepKind::Restoration));
+    let back = r
+        .log
+        .iter()
+        .position(|l| l.step_kind != Some(StepKind::Restoration))
+        .expect("the SQP resumed");
+    assert!(
+        r.log[back].primal_infeasibility <= 0.1 * r.log[0].primal_infeasibility,
+        "violation {} after restoration, {} before",
+        r.log[back].primal_infeasibility,
+        r.log[0].primal_infeasibility
+    );
+    // The same start through the fish's own API: the same optimum, and it
+    // meets the spec by the independent check.
+    let tr = nlp.trajectory(&x).unwrap();
+    let guess = TrajectoryGuess {
+        t: tr.t,
+        q: tr.q,
+        u: tr.u,
+    };
+    let strike = solve_from(&inst, Starts::Trajectory(guess));
+    assert!(
+        (strike.best.objective - r.objective).abs() <= 1e-9 * r.objective,
+        "{} vs {}",
+        strike.best.objective,
+        r.objective
+    );
+    assert_meets_spec(&inst, &strike);
 }

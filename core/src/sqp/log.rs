@@ -18,6 +18,7 @@ pub fn line(r: &IterationRecord) -> String {
         Some(StepKind::Kkt) => "kkt",
         Some(StepKind::Qp) => "qp",
         Some(StepKind::Elastic) => "elastic",
+        Some(StepKind::Restoration) => "rest",
     };
     format!(
         "{:4}  {:+.8e}  {:.3e}  {:.3e}  {:.3e}  {:.2e}  {:.2e}  {:.1e}  {:.1e}  {:3}  {}",

@@ -14,7 +14,12 @@
 //! 2. **Globalization** ([`line_search`]): backtracking on the ℓ1 exact-penalty
 //!    merit function, with a second-order correction of the full step against
 //!    the Maratos effect.
-//! 3. **Termination** ([`measures`]): IPOPT's scaled KKT error, default `1e-8`;
+//! 3. **Recovery**: where no step can be computed or no step length is
+//!    accepted, multipliers that have blown up are replaced by their
+//!    least-squares estimate ([`multipliers`]), and an infeasible iterate
+//!    goes through feasibility restoration — Levenberg–Marquardt on the
+//!    constraint violation ([`restoration`]) — before the solve gives up.
+//! 4. **Termination** ([`measures`]): IPOPT's scaled KKT error, default `1e-8`;
 //!    a stationary point of the constraint violation that is not feasible ends
 //!    as [`Status::LocallyInfeasible`].
 //!
@@ -26,7 +31,9 @@ pub mod line_search;
 pub mod log;
 pub mod measures;
 pub mod model;
+pub mod multipliers;
 pub mod qp;
+pub mod restoration;
 pub mod settings;
 pub mod solver;
 pub mod status;

@@ -296,28 +296,46 @@ impl<'a> Model<'a> {
     /// Scaled `∇f`, Jacobian and the Hessian of `f_s + λ_sᵀ c_s` at `p.x`.
     pub fn eval_derivatives(&mut self, p: &mut Point, lambda: &[f64]) -> Result<(), EvalError> {
         let t0 = std::time::Instant::now();
-        let result = self.eval_derivatives_inner(p, lambda);
+        let result = self.eval_derivatives_inner(p, Some(lambda));
         self.evaluation_seconds += t0.elapsed().as_secs_f64();
         result
     }
 
-    fn eval_derivatives_inner(&mut self, p: &mut Point, lambda: &[f64]) -> Result<(), EvalError> {
-        let lam: Vec<f64> = lambda
-            .iter()
-            .zip(&self.con_scale)
-            .map(|(l, s)| l * s)
-            .collect();
+    /// Scaled `∇f` and Jacobian at `p.x`, without the Hessian (left as it was).
+    pub fn eval_first_derivatives(&mut self, p: &mut Point) -> Result<(), EvalError> {
+        let t0 = std::time::Instant::now();
+        let result = self.eval_derivatives_inner(p, None);
+        self.evaluation_seconds += t0.elapsed().as_secs_f64();
+        result
+    }
+
+    fn eval_derivatives_inner(
+        &mut self,
+        p: &mut Point,
+        lambda: Option<&[f64]>,
+    ) -> Result<(), EvalError> {
+        let lam: Option<Vec<f64>> = lambda.map(|lambda| {
+            lambda
+                .iter()
+                .zip(&self.con_scale)
+                .map(|(l, s)| l * s)
+                .collect()
+        });
         let xu = self.unscaled_x(&p.x);
         self.nlp.eval(
             &xu,
             Request {
                 gradient: Some(&mut p.g),
                 jacobian: Some(&mut p.jac),
-                hessian: Some((self.obj_scale, &lam, &mut p.hess)),
+                hessian: lam.as_deref().map(|l| (self.obj_scale, l, &mut p.hess[..])),
                 ..Default::default()
             },
         )?;
-        self.scale_variables(&mut p.g, &mut p.jac, Some(&mut p.hess));
+        self.scale_variables(
+            &mut p.g,
+            &mut p.jac,
+            lam.is_some().then_some(&mut p.hess[..]),
+        );
         self.evaluations += 1;
         for v in p.g.iter_mut() {
             *v *= self.obj_scale;

@@ -28,6 +28,14 @@ pub struct Settings {
     /// Largest penalty parameter of the ℓ1 merit function before the problem
     /// is examined for local infeasibility. Default `1e10`.
     pub max_penalty: f64,
+    /// Feasibility restorations a solve may start where no step can be
+    /// computed or taken (see [`super::restoration`]); `0` disables them.
+    /// Default 3.
+    pub max_restorations: usize,
+    /// Resets of blown-up multipliers to their least-squares estimate a
+    /// solve may make where it cannot go on (see [`super::multipliers`]);
+    /// `0` disables them. Default 3.
+    pub max_multiplier_resets: usize,
     /// Inertia-control parameters of the KKT factorization.
     pub inertia: InertiaSettings,
 }
@@ -45,6 +53,8 @@ impl Default for Settings {
             armijo: 1e-4,
             min_step: 1e-12,
             max_penalty: 1e10,
+            max_restorations: 3,
+            max_multiplier_resets: 3,
             inertia: InertiaSettings::default(),
         }
     }

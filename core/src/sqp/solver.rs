@@ -14,6 +14,8 @@ use super::line_search::{
 };
 use super::measures::{Measures, measure};
 use super::model::{Model, Point};
+use super::multipliers;
+use super::restoration;
 use super::settings::Settings;
 use super::status::{IterationRecord, SolveResult, SqpError, Status, StepKind};
 use super::step::{self, Activity, WorkingSet};
@@ -224,7 +226,157 @@ impl Solver {
         let mut retries = 0;
         let mut stalled = 0;
         let mut diverged = 0;
+        let mut restorations = 0;
+        let mut resets = 0;
         let noise = violation_noise(&model, settings.constraint_tol);
+        // Feasibility restoration where no step can be computed or taken
+        // (see `super::restoration`): resumes the loop from the restored
+        // point with fresh multipliers, or ends it with the status it proves.
+        // The last line of a solve that ends in restoration: the point it
+        // ended at, measured (with zero multipliers), if it took steps.
+        macro_rules! end_line {
+            ($taken:expr) => {
+                if !$taken.is_empty() {
+                    log.pop();
+                    log.push(record(
+                        iteration,
+                        &pt,
+                        &measure(&model, &pt, &lambda, &z),
+                        s_f,
+                        0.0,
+                    ));
+                }
+            };
+        }
+        macro_rules! restore_or_end {
+            ($why:expr) => {{
+                restorations += 1;
+                let why: String = $why;
+                let budget = settings.max_iterations.saturating_sub(iteration);
+                if let Some(last) = log.last_mut() {
+                    last.step_kind = Some(StepKind::Restoration);
+                }
+                let verbose = settings.verbose;
+                let mut taken = Vec::new();
+                let outcome = restoration::restore(
+                    &mut model,
+                    &pt,
+                    &mut kkt,
+                    &settings.inertia,
+                    settings.constraint_tol,
+                    budget,
+                    |p, step_norm| taken.push((p.f, step_norm, p.c.clone())),
+                );
+                // Every point the restoration reached, logged as an iteration.
+                for (f, step_norm, c) in &taken {
+                    if let Some(last) = log.last_mut() {
+                        last.step_norm = *step_norm;
+                        last.step_length = 1.0;
+                        if verbose {
+                            eprintln!("{}", super::log::line(last));
+                        }
+                    }
+                    iteration += 1;
+                    // Restoration points have no multipliers to measure stationarity with.
+                    log.push(IterationRecord {
+                        objective: f / s_f,
+                        primal_infeasibility: model.unscaled_violation(c),
+                        dual_infeasibility: f64::NAN,
+                        kkt_error: f64::NAN,
+                        step_kind: Some(StepKind::Restoration),
+                        ..record_blank(iteration)
+                    });
+                }
+                match outcome {
+                    restoration::Outcome::Restored { point, .. } => {
+                        // The loop's next line is the restored point's own.
+                        log.pop();
+                        pt = point;
+                        lambda.fill(0.0);
+                        z.fill(0.0);
+                        if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
+                            break (Status::NumericalError, format!("derivatives failed: {e}"));
+                        }
+                        ws = WorkingSet::initial(&model, &pt);
+                        nu = 0.0;
+                        floor = 0.0;
+                        kkt.reset();
+                        retries = 0;
+                        stalled = 0;
+                        diverged = 0;
+                        continue;
+                    }
+                    restoration::Outcome::Infeasible { point, steps, stationarity } => {
+                        pt = point;
+                        lambda.fill(0.0);
+                        z.fill(0.0);
+                        end_line!(taken);
+                        break (
+                            Status::LocallyInfeasible,
+                            format!(
+                                "{why}; restoration ({steps} steps) ended at a stationary point of the constraint violation {:.3e} (projected gradient {stationarity:.2e} relative)",
+                                model.unscaled_violation(&pt.c)
+                            ),
+                        );
+                    }
+                    restoration::Outcome::Stuck { point, steps, reason } => {
+                        pt = point;
+                        lambda.fill(0.0);
+                        z.fill(0.0);
+                        end_line!(taken);
+                        let theta = model.violation(&pt.c).0;
+                        if stuck_infeasible(&model, &pt, theta, &settings) {
+                            break (
+                                Status::LocallyInfeasible,
+                                format!(
+                                    "{why}; after {steps} restoration steps the constraint violation {:.3e} is at a stationary point of its linearization",
+                                    model.unscaled_violation(&pt.c)
+                                ),
+                            );
+                        }
+                        break (
+                            Status::NumericalError,
+                            format!("{why}; restoration ({steps} steps) failed: {reason}"),
+                        );
+                    }
+                }
+            }};
+        }
+        // Blown-up multipliers (see `super::multipliers`) replaced by the
+        // least-squares estimate, and the iteration tried again from the
+        // same point; at most `settings.max_multiplier_resets` times a solve.
+        macro_rules! reset_blown_up_multipliers {
+            // `retry`: the iteration is tried again, so its log line goes.
+            ($retry:expr) => {
+                if resets < settings.max_multiplier_resets
+                    && let Some((l, zz)) = multipliers::reset_if_blown_up(
+                        &model,
+                        &pt,
+                        &ws,
+                        &mut kkt,
+                        &settings.inertia,
+                        &lambda,
+                    )
+                {
+                    resets += 1;
+                    lambda = l;
+                    z = zz;
+                    nu = 0.0;
+                    floor = 0.0;
+                    kkt.reset();
+                    retries = 0;
+                    stalled = 0;
+                    diverged = 0;
+                    if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
+                        break (Status::NumericalError, format!("derivatives failed: {e}"));
+                    }
+                    if $retry {
+                        log.pop();
+                    }
+                    continue;
+                }
+            };
+        }
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -270,6 +422,12 @@ impl Solver {
                                 meas.primal_unscaled
                             ),
                         );
+                    }
+                    reset_blown_up_multipliers!(true);
+                    if restorations < settings.max_restorations
+                        && meas.primal_unscaled > settings.constraint_tol
+                    {
+                        restore_or_end!(format!("no search direction ({e})"));
                     }
                     break (Status::NumericalError, format!("no search direction: {e}"));
                 }
@@ -356,6 +514,15 @@ impl Solver {
                         ),
                     );
                 }
+                reset_blown_up_multipliers!(true);
+                if restorations < settings.max_restorations
+                    && meas.primal_unscaled > settings.constraint_tol
+                {
+                    restore_or_end!(format!(
+                        "the line search failed (step ‖d‖∞ = {:.3e}, KKT error {:.3e})",
+                        last.step_norm, meas.error
+                    ));
+                }
                 break (
                     Status::NumericalError,
                     if not_descent {
@@ -407,6 +574,9 @@ impl Solver {
             } else {
                 0
             };
+            if diverged >= DIVERGED_ITERATIONS || stalled >= STALL_ITERATIONS {
+                reset_blown_up_multipliers!(false);
+            }
             if diverged >= DIVERGED_ITERATIONS {
                 break (
                     Status::NumericalError,
@@ -463,20 +633,32 @@ impl Solver {
     }
 }
 
-fn record(iteration: usize, pt: &Point, meas: &Measures, s_f: f64, nu: f64) -> IterationRecord {
+/// A log line with nothing measured yet.
+fn record_blank(iteration: usize) -> IterationRecord {
     IterationRecord {
         iteration,
-        objective: pt.f / s_f,
-        primal_infeasibility: meas.primal_unscaled,
-        dual_infeasibility: meas.dual,
-        kkt_error: meas.error,
+        objective: 0.0,
+        primal_infeasibility: 0.0,
+        dual_infeasibility: 0.0,
+        kkt_error: 0.0,
         step_norm: 0.0,
         step_length: 0.0,
         regularization: 0.0,
         qp_iterations: 0,
-        penalty: nu,
+        penalty: 0.0,
         step_kind: None,
         second_order_correction: false,
+    }
+}
+
+fn record(iteration: usize, pt: &Point, meas: &Measures, s_f: f64, nu: f64) -> IterationRecord {
+    IterationRecord {
+        objective: pt.f / s_f,
+        primal_infeasibility: meas.primal_unscaled,
+        dual_infeasibility: meas.dual,
+        kkt_error: meas.error,
+        penalty: nu,
+        ..record_blank(iteration)
     }
 }
 

@@ -46,6 +46,8 @@ pub enum StepKind {
     Qp,
     /// Elastic (ℓ1) QP: the linearized constraints were inconsistent.
     Elastic,
+    /// A Levenberg–Marquardt step of feasibility restoration (no SQP step could be computed or taken).
+    Restoration,
 }
 
 /// One line of the iteration log.

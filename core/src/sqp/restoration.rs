@@ -1,0 +1,407 @@
+//! Feasibility restoration: Levenberg–Marquardt on the constraint violation,
+//! for an SQP iterate from which no step can be computed or taken.
+//!
+//! When the QP model has no usable step (clarabel fails on inconsistent
+//! linearized constraints) or no step length decreases the merit function,
+//! the solver does not give up at once: it minimizes
+//!
+//! ```text
+//! ½ ‖r(x)‖²,   r_i = c_i − proj_[c_lo,i, c_hi,i](c_i),   within x_lo ≤ x ≤ x_hi,
+//! ```
+//!
+//! by projected Levenberg–Marquardt steps. Each step solves, with the
+//! solver's own KKT factorization (`H = 0`, `δ_w = μ`, `δ_c = 1`),
+//!
+//! ```text
+//! [ μI  J_Wᵀ ] [ d ]   [  0  ]
+//! [ J_W  −I  ] [ y ] = [ −r_W ]     ⇔    (J_WᵀJ_W + μI) d = −J_Wᵀ r_W,
+//! ```
+//!
+//! over the violated rows `W` and the variables not held at a bound; a
+//! trial `proj(x + d)` that lowers `½‖r‖²` is taken and `μ` falls, otherwise
+//! `μ` grows. It ends in one of three ways ([`Outcome`]): the violation fell
+//! to [`RESTORED_FRACTION`] of its entry value (or below the tolerance), and
+//! the SQP goes on from there with fresh multipliers; the iterate is a
+//! stationary point of a positive violation (a local infeasibility
+//! certificate); or it could make no progress. What does not live here: when
+//! the solver asks for restoration, and the certificate test itself (see
+//! [`super::solver`]).
+
+use super::kkt::{InertiaSettings, Kkt, RowRole};
+use super::model::{Model, Point, RowKind};
+
+/// Restoration succeeds once the unscaled violation `‖c − proj(c)‖∞` is at
+/// most this fraction of the violation it started from.
+pub const RESTORED_FRACTION: f64 = 0.1;
+
+/// Most Levenberg–Marquardt steps of one restoration.
+pub const MAX_STEPS: usize = 100;
+
+/// Relative size of the projected gradient `P Jᵀr` below which a violated
+/// point counts as stationary (see [`Outcome::Infeasible`]).
+pub const STATIONARY: f64 = 1e-6;
+
+/// First `μ`, relative to the largest squared Jacobian entry of the violated
+/// rows where restoration began (the problem's scale, not the current
+/// point's, which vanishes at a degenerate minimum of the violation).
+const FIRST_MU: f64 = 1e-4;
+
+/// `μ` above which (relative, as [`FIRST_MU`]) a step that fails counts as no progress.
+const MAX_MU: f64 = 1e8;
+
+/// How a restoration ended.
+#[derive(Debug)]
+pub enum Outcome {
+    /// The violation fell far enough: the point to go on from (its gradient
+    /// and Jacobian evaluated, not its Hessian), after `steps` steps.
+    Restored {
+        /// The restored point.
+        point: Point,
+        /// Steps taken.
+        steps: usize,
+    },
+    /// A stationary point of a positive violation: the projected gradient
+    /// `P Jᵀr` of `½‖r‖²` vanishes to [`STATIONARY`] relative to `‖r‖₂`
+    /// times the largest `|J_ij|` where restoration began — a local
+    /// infeasibility certificate.
+    Infeasible {
+        /// The point.
+        point: Point,
+        /// Steps taken.
+        steps: usize,
+        /// `‖P Jᵀr‖∞ / (‖r‖₂ max|J_ij|)` there (`J` at the entry).
+        stationarity: f64,
+    },
+    /// No step lowers the violation any more (`μ` at its largest, or the
+    /// step limit) at a point that is not stationary: the last point reached.
+    Stuck {
+        /// The least violated point reached.
+        point: Point,
+        /// Steps taken.
+        steps: usize,
+        /// Why it stopped.
+        reason: String,
+    },
+}
+
+/// The largest squared Jacobian entry of the rows with a residual.
+fn violated_jacobian_scale(model: &Model, jac: &[f64], r: &[f64]) -> f64 {
+    let mut scale = 0.0f64;
+    let mut k = 0;
+    for b in &model.structure.jacobian {
+        for row in 0..b.rows {
+            let width = b.cols.len();
+            if r[b.row0 + row] != 0.0 {
+                scale = jac[k..k + width].iter().fold(scale, |a, v| a.max(v * v));
+            }
+            k += width;
+        }
+    }
+    scale
+}
+
+/// `½ Σ_i r_i²` of scaled constraint values.
+fn half_squared(model: &Model, c: &[f64]) -> f64 {
+    0.5 * (0..model.m)
+        .map(|i| {
+            let r = row_residual(model, i, c[i]);
+            r * r
+        })
+        .sum::<f64>()
+}
+
+/// `r_i = c_i − proj(c_i)` (signed).
+fn row_residual(model: &Model, i: usize, c: f64) -> f64 {
+    if c < model.c_lo[i] {
+        c - model.c_lo[i]
+    } else if c > model.c_hi[i] {
+        c - model.c_hi[i]
+    } else {
+        0.0
+    }
+}
+
+/// Restores feasibility from `start` (its `c` and Jacobian evaluated), taking
+/// at most `budget` (and [`MAX_STEPS`]) steps; `on_step(point, ‖d‖∞)` sees
+/// every point reached (the solver logs it).
+pub fn restore(
+    model: &mut Model,
+    start: &Point,
+    kkt: &mut Kkt,
+    inertia: &InertiaSettings,
+    constraint_tol: f64,
+    budget: usize,
+    mut on_step: impl FnMut(&Point, f64),
+) -> Outcome {
+    let (n, m) = (model.n, model.m);
+    let entry = model.unscaled_violation(&start.c);
+    let target = (RESTORED_FRACTION * entry).max(constraint_tol);
+    let zero_hess = vec![0.0; model.structure.hessian_len()];
+    let mut pt = start.clone();
+    let mut value = half_squared(model, &pt.c);
+    let mut mu_rel = FIRST_MU;
+    let mut steps = 0;
+    let mut jtr = vec![0.0; n];
+    let mut c_trial = vec![0.0; m];
+    let mut entry_scale = None;
+    let stuck = |pt: Point, steps: usize, reason: String| Outcome::Stuck {
+        point: pt,
+        steps,
+        reason,
+    };
+    while steps < budget.min(MAX_STEPS) {
+        let r: Vec<f64> = (0..m).map(|i| row_residual(model, i, pt.c[i])).collect();
+        model.jac_t_mul(&pt.jac, &r, &mut jtr);
+        // Violated rows take part; a variable is held where it is fixed, or
+        // at a bound that the steepest descent −Jᵀr would leave.
+        let mut roles = Vec::with_capacity(n + m);
+        for j in 0..n {
+            let (lo, hi, x) = (model.x_lo[j], model.x_hi[j], pt.x[j]);
+            let held = lo == hi || (x <= lo && jtr[j] > 0.0) || (x >= hi && jtr[j] < 0.0);
+            roles.push(if held {
+                RowRole::Pinned
+            } else {
+                RowRole::Active
+            });
+        }
+        let scale = violated_jacobian_scale(model, &pt.jac, &r);
+        let entry_scale = *entry_scale.get_or_insert(scale);
+        // First order: the projected gradient of ½‖r‖², against ‖r‖ and the
+        // Jacobian's size where restoration began.
+        let projected = (0..n)
+            .filter(|&j| roles[j] == RowRole::Active)
+            .fold(0.0f64, |a, j| a.max(jtr[j].abs()));
+        let r_norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let stationarity = projected / (r_norm * entry_scale.sqrt());
+        if stationarity <= STATIONARY {
+            return Outcome::Infeasible {
+                point: pt,
+                steps,
+                stationarity,
+            };
+        }
+        for (i, ri) in r.iter().enumerate() {
+            let violated = *ri != 0.0 && model.kind[i] != RowKind::Free;
+            roles.push(if violated {
+                RowRole::Active
+            } else {
+                RowRole::Pinned
+            });
+        }
+        if scale == 0.0 || !scale.is_finite() {
+            return stuck(
+                pt,
+                steps,
+                "the violated constraints have no derivative".into(),
+            );
+        }
+        kkt.assemble(&zero_hess, &pt.jac, &roles);
+        // A trial μ after another until one lowers ½‖r‖².
+        let accepted = loop {
+            let mu = mu_rel * entry_scale;
+            if !kkt.factor_at(mu, 1.0, inertia) {
+                mu_rel *= 10.0;
+                if mu_rel > MAX_MU * (1.0 + 1e-9) {
+                    break None;
+                }
+                continue;
+            }
+            let mut rhs = vec![0.0; n + m];
+            for i in 0..m {
+                if roles[n + i] == RowRole::Active {
+                    rhs[n + i] = -r[i];
+                }
+            }
+            kkt.solve(&mut rhs, 1);
+            let x_trial: Vec<f64> = (0..n)
+                .map(|j| {
+                    let d = if roles[j] == RowRole::Active {
+                        rhs[j]
+                    } else {
+                        0.0
+                    };
+                    (pt.x[j] + d).clamp(model.x_lo[j], model.x_hi[j])
+                })
+                .collect();
+            let trial = model
+                .eval_fc(&x_trial, &mut c_trial)
+                .ok()
+                .map(|f| (f, half_squared(model, &c_trial)))
+                .filter(|(f, v)| f.is_finite() && v.is_finite());
+            match trial {
+                Some((f, v)) if v < value * (1.0 - 1e-12) => break Some((x_trial, f, v)),
+                _ => {
+                    mu_rel *= 10.0;
+                    if mu_rel > MAX_MU * (1.0 + 1e-9) {
+                        break None;
+                    }
+                }
+            }
+        };
+        let Some((x_new, f_new, v_new)) = accepted else {
+            return stuck(
+                pt,
+                steps,
+                format!(
+                    "no Levenberg–Marquardt step lowers the violation (μ up to {MAX_MU:.0e} × the largest squared Jacobian entry; projected gradient {stationarity:.2e} relative)"
+                ),
+            );
+        };
+        let step_norm = (0..n).fold(0.0f64, |a, j| a.max((x_new[j] - pt.x[j]).abs()));
+        let mut next = model.new_point(x_new);
+        next.f = f_new;
+        next.c.copy_from_slice(&c_trial);
+        if let Err(e) = model.eval_first_derivatives(&mut next) {
+            return stuck(pt, steps, format!("derivatives failed: {e}"));
+        }
+        // An accepted step lets μ fall (towards Gauss–Newton steps).
+        mu_rel = (mu_rel / 10.0).max(1e-12);
+        value = v_new;
+        pt = next;
+        steps += 1;
+        on_step(&pt, step_norm);
+        if model.unscaled_violation(&pt.c) <= target {
+            return Outcome::Restored { point: pt, steps };
+        }
+    }
+    stuck(
+        pt,
+        steps,
+        format!("the violation is still above {target:.3e} after {steps} steps"),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nlp::Bounds;
+    use crate::nlp::dense::{DenseNlp, DenseProblem};
+    use crate::scalar::{Dual, Real};
+
+    /// `min 0` s.t. `c(x) = 0` with the constraints of `kind`, `x ∈ [lo, hi]²`.
+    #[derive(Clone, Copy)]
+    struct Case {
+        kind: u8,
+        lo: f64,
+        hi: f64,
+    }
+
+    impl DenseProblem<2> for Case {
+        fn num_constraints(&self) -> usize {
+            if self.kind == 0 { 2 } else { 1 }
+        }
+        fn objective<D: Dual>(&self, x: &[Real<D>; 2]) -> Real<D> {
+            x[0] * 0.0
+        }
+        fn constraints<D: Dual>(&self, x: &[Real<D>; 2], c: &mut [Real<D>]) {
+            let (a, b) = (x[0], x[1]);
+            match self.kind {
+                // The unit circle meets the diagonal: feasible.
+                0 => {
+                    c[0] = a * a + b * b - 1.0;
+                    c[1] = a - b;
+                }
+                // x1² + x2² + 1 = 0: infeasible, least violated at 0.
+                1 => c[0] = a * a + b * b + 1.0,
+                // x1 = 0 outside the bounds x1 ≥ lo > 0.
+                _ => c[0] = a + b * 0.0,
+            }
+        }
+        fn bounds(&self) -> Bounds {
+            let m = self.num_constraints();
+            Bounds {
+                x_lo: vec![self.lo; 2],
+                x_hi: vec![self.hi; 2],
+                c_lo: vec![0.0; m],
+                c_hi: vec![0.0; m],
+            }
+        }
+    }
+
+    fn run(case: Case, x0: [f64; 2]) -> (Outcome, f64) {
+        let mut nlp = DenseNlp::<Case, 2>(case);
+        let mut model = Model::new(&mut nlp).expect("valid");
+        let mut kkt = Kkt::new(model.n, model.m, &model.structure).expect("pattern");
+        let mut pt = model.new_point(x0.to_vec());
+        pt.f = model.eval_fc(&pt.x, &mut pt.c).expect("values");
+        model.eval_first_derivatives(&mut pt).expect("derivatives");
+        let entry = model.unscaled_violation(&pt.c);
+        let mut seen = 0;
+        let out = restore(
+            &mut model,
+            &pt,
+            &mut kkt,
+            &InertiaSettings::default(),
+            1e-8,
+            500,
+            |_, _| seen += 1,
+        );
+        let steps = match &out {
+            Outcome::Restored { steps, .. }
+            | Outcome::Infeasible { steps, .. }
+            | Outcome::Stuck { steps, .. } => *steps,
+        };
+        assert_eq!(seen, steps, "every step is reported");
+        (out, entry)
+    }
+
+    #[test]
+    fn a_feasible_problem_is_restored_to_a_tenth_of_its_violation() {
+        let case = Case {
+            kind: 0,
+            lo: -10.0,
+            hi: 10.0,
+        };
+        let (out, entry) = run(case, [3.0, -2.0]);
+        let Outcome::Restored { point, steps } = out else {
+            panic!("not restored: {out:?}");
+        };
+        let mut nlp = DenseNlp::<Case, 2>(case);
+        let model = Model::new(&mut nlp).expect("valid");
+        let after = model.unscaled_violation(&point.c);
+        assert!(entry > 10.0, "{entry}");
+        assert!(after <= RESTORED_FRACTION * entry, "{after} of {entry}");
+        assert!((1..=MAX_STEPS).contains(&steps), "{steps}");
+        // The Jacobian came with the point: c = (x1²+x2²−1, x1−x2).
+        let (a, b) = (point.x[0], point.x[1]);
+        assert_eq!(point.jac, vec![2.0 * a, 2.0 * b, 1.0, -1.0]);
+    }
+
+    #[test]
+    fn an_infeasible_problem_ends_at_a_stationary_point_of_its_violation() {
+        let case = Case {
+            kind: 1,
+            lo: -10.0,
+            hi: 10.0,
+        };
+        let (out, _) = run(case, [1.0, 2.0]);
+        let Outcome::Infeasible {
+            point,
+            stationarity,
+            ..
+        } = out
+        else {
+            panic!("no certificate: {out:?}");
+        };
+        assert!(stationarity <= STATIONARY, "{stationarity}");
+        // The least violated point is the origin, violation 1.
+        assert!(point.x.iter().all(|v| v.abs() < 1e-5), "{:?}", point.x);
+        assert!((point.c[0] - 1.0).abs() < 1e-9, "{}", point.c[0]);
+    }
+
+    #[test]
+    fn a_bound_that_blocks_feasibility_is_held_and_certified() {
+        let case = Case {
+            kind: 2,
+            lo: 1.0,
+            hi: 2.0,
+        };
+        let (out, _) = run(case, [1.5, 1.5]);
+        let Outcome::Infeasible { point, .. } = out else {
+            panic!("no certificate: {out:?}");
+        };
+        // x1 = 0 is out of reach: restoration stops on the bound x1 = 1.
+        assert_eq!(point.x[0], 1.0);
+        assert!(point.x.iter().all(|v| (1.0..=2.0).contains(v)));
+    }
+}

@@ -685,9 +685,23 @@ q = [3.9385274001052473, 3.2625641013076256, 2.1218827611478477, -0.036357162709
 mode = "eua"
 "#;
 
+/// The start of the pitch-over turn `name` ([`solve::PITCH_OVER_TURNS`]):
+/// its bumps on the straight line, clamped to the bounds.
+fn turn_start(nlp: &dmoc::transcription::Dmoc<'_>, name: &str) -> Vec<f64> {
+    let (_, bumps) = solve::PITCH_OVER_TURNS
+        .iter()
+        .find(|t| t.0 == name)
+        .expect("a listed turn");
+    let mut x = nlp.guess(Guess::Linear, None);
+    for &(c, a) in bumps {
+        nlp.add_sine(&mut x, c, 1, a);
+    }
+    nlp.clamp(&mut x);
+    x
+}
+
 #[test]
-fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_goes_on_from_reset_multipliers()
- {
+fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued() {
     let inst = instance::parse(WILD_TURNS_EUA, "eua far turn").unwrap();
     assert!(solve::adds_pitch_over_turns(&inst));
     let r = solve_defaults_ending(
@@ -720,15 +734,9 @@ fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_goes_on_fro
         max_multiplier_resets: 0,
         ..Settings::default()
     };
-    let (name, bumps) = solve::PITCH_OVER_TURNS[0];
-    assert_eq!(name, "pitch-over-, roll+");
     let sys = solve::build_system(&inst).unwrap();
     let mut nlp = dmoc::transcription::Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
-    let mut x = nlp.guess(Guess::Linear, None);
-    for (c, a) in bumps {
-        nlp.add_sine(&mut x, c, 1, a);
-    }
-    nlp.clamp(&mut x);
+    let x = turn_start(&nlp, "pitch-over-, roll+");
     let start = dmoc::sqp::Start::cold(x);
     let stopped = dmoc::sqp::solve(&mut nlp, &start, &no_resets).unwrap();
     assert_eq!(
@@ -1305,13 +1313,7 @@ fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
     let inst = instance::parse(RESTORED_EUA, "eua").unwrap();
     let sys = solve::build_system(&inst).unwrap();
     let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
-    let (name, bumps) = solve::PITCH_OVER_TURNS[6];
-    assert_eq!(name, "pitch-over+, yaw+");
-    let mut x = nlp.guess(Guess::Linear, None);
-    for (c, a) in bumps {
-        nlp.add_sine(&mut x, c, 1, a);
-    }
-    nlp.clamp(&mut x);
+    let x = turn_start(&nlp, "pitch-over+, yaw+");
     // Without restoration the solve ends where it starts.
     let without = Settings {
         max_restorations: 0,

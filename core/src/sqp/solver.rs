@@ -232,6 +232,18 @@ impl Solver {
         // Feasibility restoration where no step can be computed or taken
         // (see `super::restoration`): resumes the loop from the restored
         // point with fresh multipliers, or ends it with the status it proves.
+        // New multipliers: the penalty, the regularization floor and the
+        // counters of failed steps start again.
+        macro_rules! afresh {
+            () => {
+                nu = 0.0;
+                floor = 0.0;
+                kkt.reset();
+                retries = 0;
+                stalled = 0;
+                diverged = 0;
+            };
+        }
         // The last line of a solve that ends in restoration: the point it
         // ended at, measured (with zero multipliers), if it took steps.
         macro_rules! end_line {
@@ -298,12 +310,7 @@ impl Solver {
                             break (Status::NumericalError, format!("derivatives failed: {e}"));
                         }
                         ws = WorkingSet::initial(&model, &pt);
-                        nu = 0.0;
-                        floor = 0.0;
-                        kkt.reset();
-                        retries = 0;
-                        stalled = 0;
-                        diverged = 0;
+                        afresh!();
                         continue;
                     }
                     restoration::Outcome::Infeasible { point, steps, stationarity } => {
@@ -361,12 +368,7 @@ impl Solver {
                     resets += 1;
                     lambda = l;
                     z = zz;
-                    nu = 0.0;
-                    floor = 0.0;
-                    kkt.reset();
-                    retries = 0;
-                    stalled = 0;
-                    diverged = 0;
+                    afresh!();
                     if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
                         break (Status::NumericalError, format!("derivatives failed: {e}"));
                     }

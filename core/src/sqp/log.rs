@@ -20,13 +20,21 @@ pub fn line(r: &IterationRecord) -> String {
         Some(StepKind::Elastic) => "elastic",
         Some(StepKind::Restoration) => "rest",
     };
+    // Restoration points have no multipliers: no dual infeasibility, no KKT error.
+    let measured = |v: f64| {
+        if v.is_nan() {
+            format!("{:>7}", "—")
+        } else {
+            format!("{v:.3e}")
+        }
+    };
     format!(
-        "{:4}  {:+.8e}  {:.3e}  {:.3e}  {:.3e}  {:.2e}  {:.2e}  {:.1e}  {:.1e}  {:3}  {}",
+        "{:4}  {:+.8e}  {:.3e}  {}  {}  {:.2e}  {:.2e}  {:.1e}  {:.1e}  {:3}  {}",
         r.iteration,
         r.objective,
         r.primal_infeasibility,
-        r.dual_infeasibility,
-        r.kkt_error,
+        measured(r.dual_infeasibility),
+        measured(r.kkt_error),
         r.step_norm,
         r.step_length,
         r.regularization,

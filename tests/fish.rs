@@ -754,6 +754,32 @@ fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued(
     let went_on = dmoc::sqp::solve(&mut nlp, &start, &Settings::default()).unwrap();
     assert_eq!(went_on.status, Status::Optimal, "{}", went_on.message);
     assert_eq!(went_on.objective, wild.objective);
+    assert_eq!(wild.message, went_on.message);
+    // Every start says why it ended, with its violation.
+    let failed: Vec<&StartRun> = r
+        .starts
+        .iter()
+        .filter(|s| s.status != Status::Optimal)
+        .collect();
+    assert!(!failed.is_empty(), "a start of this strike fails");
+    for s in &r.starts {
+        if s.status == Status::Optimal {
+            assert!(
+                s.primal_infeasibility <= 1e-8,
+                "{}: {}",
+                s.name,
+                s.primal_infeasibility
+            );
+        } else {
+            assert!(s.primal_infeasibility.is_finite(), "{}", s.name);
+            assert!(
+                s.message.len() > 20 && s.message != went_on.message,
+                "{}: {}",
+                s.name,
+                s.message
+            );
+        }
+    }
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }

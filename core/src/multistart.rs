@@ -49,6 +49,10 @@ pub struct StartRun {
     pub solve_seconds: f64,
     /// Whether it reached the best optimum (objective within `1e-6` relative).
     pub reached_best: bool,
+    /// Its unscaled constraint violation at the end.
+    pub primal_infeasibility: f64,
+    /// Why its solve ended (the solver's message, or why it could not run).
+    pub message: String,
 }
 
 /// The outcome of a multistart.
@@ -217,14 +221,18 @@ pub fn solve(
                 solve_seconds: r.solve_seconds,
                 reached_best: r.status == Status::Optimal
                     && best_objective.is_some_and(|b| same_optimum(r.objective, b)),
+                primal_infeasibility: r.primal_infeasibility,
+                message: r.message.clone(),
             },
-            Err(_) => StartRun {
+            Err(e) => StartRun {
                 name: s.name.clone(),
                 status: Status::NumericalError,
                 objective: f64::NAN,
                 iterations: 0,
                 solve_seconds: 0.0,
                 reached_best: false,
+                primal_infeasibility: f64::NAN,
+                message: format!("the solve could not run: {e}"),
             },
         })
         .collect();

@@ -669,7 +669,8 @@ fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
 /// multipliers blow up (dual infeasibility 1e15, penalty 1e16) and every
 /// iteration is a clarabel QP cut by the line search: before solves stopped
 /// on diverged multipliers, one of them ran 242 such iterations (8 s) until
-/// the stall test stopped it.
+/// the stall test stopped it; since blown-up multipliers are reset to their
+/// least-squares estimate, both go on to optima (costlier ones).
 const WILD_TURNS_EUA: &str = r#"
 [body]
 semi_axes = [4.9365302993810545, 0.45365311760426524, 0.7946725761553498]

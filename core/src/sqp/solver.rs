@@ -228,6 +228,7 @@ impl Solver {
         let mut diverged = 0;
         let mut restorations = 0;
         let mut resets = 0;
+        let mut infeasibility_test = InfeasibilityTest::default();
         let noise = violation_noise(&model, settings.constraint_tol);
         // Feasibility restoration where no step can be computed or taken
         // (see `super::restoration`): resumes the loop from the restored
@@ -448,7 +449,14 @@ impl Solver {
             let stalled_elastic = step.kind == StepKind::Elastic
                 && current.theta - step.linearized_violation <= 1e-8 * current.theta;
             if (nu > settings.max_penalty || stalled_elastic)
-                && infeasible_stationary(&model, &pt, current.theta, settings.constraint_tol, 1e-6)
+                && infeasibility_test.due(iteration, current.theta)
+                && infeasibility_test.record(infeasible_stationary(
+                    &model,
+                    &pt,
+                    current.theta,
+                    settings.constraint_tol,
+                    1e-6,
+                ))
             {
                 break (
                     Status::LocallyInfeasible,
@@ -673,6 +681,55 @@ fn record(iteration: usize, pt: &Point, meas: &Measures, s_f: f64, nu: f64) -> I
 /// positive constraint violation (tolerance `1e-4` on its first-order test).
 fn stuck_infeasible(model: &Model, pt: &Point, theta: f64, settings: &Settings) -> bool {
     theta > 0.0 && infeasible_stationary(model, pt, theta, settings.constraint_tol, 1e-4)
+}
+
+/// When the test of [`infeasible_stationary`] runs while the iteration goes
+/// on (the penalty above its cap, or an elastic step that reduces nothing).
+///
+/// The test is an LP solved by clarabel, about as costly as twenty SQP
+/// iterations of a fish strike; a penalty inflated by blown-up multipliers
+/// stays above its cap for dozens of iterations that do reduce the violation
+/// (25 tests in one start of a paper-spread `eua` strike, all negative). So
+/// the test backs off: after a negative one the next waits twice as many
+/// iterations as the last wait, and none runs while the violation has at
+/// least halved since the last one. A stationary point is still found, at
+/// most as many iterations after the solver reached it as it took to get there.
+#[derive(Debug, Default)]
+struct InfeasibilityTest {
+    /// The iteration from which the next test may run.
+    next: usize,
+    /// The wait after the last negative test (0: none run yet).
+    wait: usize,
+    /// The violation at the last negative test, or at the last halving since.
+    theta: f64,
+    /// The iteration and violation of the test [`Self::due`] last allowed.
+    pending: (usize, f64),
+}
+
+impl InfeasibilityTest {
+    /// Whether the test is due at `iteration` with violation `theta`.
+    fn due(&mut self, iteration: usize, theta: f64) -> bool {
+        if self.wait > 0 && theta <= 0.5 * self.theta {
+            // Progress: the violation halved since the last test.
+            self.theta = theta;
+            return false;
+        }
+        if self.wait > 0 && iteration < self.next {
+            return false;
+        }
+        self.pending = (iteration, theta);
+        true
+    }
+
+    /// Records the outcome of the test [`Self::due`] last allowed; returns it.
+    fn record(&mut self, stationary: bool) -> bool {
+        if !stationary {
+            self.wait = (2 * self.wait).max(1);
+            self.next = self.pending.0 + self.wait;
+            self.theta = self.pending.1;
+        }
+        stationary
+    }
 }
 
 fn infeasible_stationary(
@@ -920,6 +977,31 @@ fn corrected(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_infeasibility_test_backs_off_and_waits_for_stagnation() {
+        let mut test = InfeasibilityTest::default();
+        // Which iterations a violation that never falls gets tested at: the
+        // first, then after waits of 1, 2, 4, 8, ….
+        let mut tested = Vec::new();
+        for it in 0..40 {
+            if test.due(it, 5.0) {
+                tested.push(it);
+                assert!(!test.record(false));
+            }
+        }
+        assert_eq!(tested, [0, 1, 3, 7, 15, 31]);
+        // A violation that halves between tests is not tested again until
+        // it stops halving.
+        let mut test = InfeasibilityTest::default();
+        assert!(test.due(0, 8.0));
+        test.record(false);
+        assert!(!test.due(1, 4.0), "halved: progress");
+        assert!(!test.due(2, 2.0), "halved again");
+        assert!(test.due(3, 1.5), "no longer halving and the wait is over");
+        // A positive test is reported as such.
+        assert!(test.record(true));
+    }
 
     #[test]
     fn a_null_step_lowers_the_floor_only_where_the_floor_crushed_it() {

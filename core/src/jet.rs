@@ -379,7 +379,9 @@ pub struct CompactJet {
     pub hess: Vec<f64>,
     /// D³f_r[w] restricted to the active set (m × k × k).
     pub third: Vec<f64>,
-    /// The filled outputs that are not identically zero, in the order asked for.
+    /// The filled outputs that are not identically zero, in the order asked
+    /// for: only their derivatives are written (an identically zero output's
+    /// are zero, and left as they were).
     pub live: Vec<usize>,
 }
 
@@ -479,9 +481,10 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
                 let y = &ys[r].0;
                 out.value[r] = y.re.re;
                 let (g, h) = (&y.v1.0, &y.v2.0);
-                if y.re.re != 0.0 || g.is_some() || h.is_some() {
-                    out.live.push(r);
+                if y.re.re == 0.0 && g.is_none() && h.is_none() {
+                    continue;
                 }
+                out.live.push(r);
                 put_row(
                     &mut out.jac[r * K..(r + 1) * K],
                     g.as_ref().map(|g| g.as_slice()),
@@ -512,9 +515,10 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re;
-                if y.re != 0.0 || y.eps.0.is_some() {
-                    out.live.push(r);
+                if y.re == 0.0 && y.eps.0.is_none() {
+                    continue;
                 }
+                out.live.push(r);
                 if want_g {
                     put_row(
                         &mut out.jac[r * K..(r + 1) * K],
@@ -535,9 +539,10 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
                 let y = &ys[r].0;
                 out.value[r] = y.re;
                 let (g, h) = (&y.v1.0, &y.v2.0);
-                if y.re != 0.0 || g.is_some() || h.is_some() {
-                    out.live.push(r);
+                if y.re == 0.0 && g.is_none() && h.is_none() {
+                    continue;
                 }
+                out.live.push(r);
                 put_row(
                     &mut out.jac[r * K..(r + 1) * K],
                     g.as_ref().map(|g| g.as_slice()),

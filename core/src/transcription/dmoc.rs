@@ -69,7 +69,7 @@ struct DelColumns {
     j0: usize,
     count: usize,
     end_velocity: bool,
-    cols: Vec<usize>,
+    free_time: bool,
 }
 
 impl DelColumns {
@@ -84,6 +84,10 @@ impl DelColumns {
     }
     fn h(&self, n: usize, m: usize) -> usize {
         self.count * (n + m) + if self.end_velocity { n } else { 0 }
+    }
+    /// How many columns the block has.
+    fn len(&self, n: usize, m: usize) -> usize {
+        self.h(n, m) + usize::from(self.free_time)
     }
 }
 
@@ -184,30 +188,29 @@ impl<'a> Dmoc<'a> {
 
     fn del_columns(&self, k: usize) -> DelColumns {
         let l = &self.layout;
-        let last = l.nodes - 1;
         let j0 = k.saturating_sub(1);
-        let j1 = (k + 1).min(last);
-        let count = j1 - j0 + 1;
-        let end_velocity = k == last;
-        let mut cols = Vec::new();
-        for j in j0..=j1 {
-            cols.extend(l.q(j));
-        }
-        for j in j0..=j1 {
-            cols.extend(l.u(j));
-        }
-        if end_velocity && let Some(r) = l.end_velocity() {
-            cols.extend(r);
-        }
-        if let Some(h) = l.h() {
-            cols.push(h);
-        }
+        let j1 = (k + 1).min(l.nodes - 1);
         DelColumns {
             j0,
-            count,
-            end_velocity,
-            cols,
+            count: j1 - j0 + 1,
+            end_velocity: k == l.nodes - 1 && l.end_velocity().is_some(),
+            free_time: l.h().is_some(),
         }
+    }
+
+    /// The variables of the DEL block at node `k`, in [`DelColumns`] order.
+    fn del_column_indices(&self, k: usize) -> Vec<usize> {
+        let l = &self.layout;
+        let dc = self.del_columns(k);
+        let nodes = dc.j0..dc.j0 + dc.count;
+        let mut cols: Vec<usize> = nodes.clone().flat_map(|j| l.q(j)).collect();
+        cols.extend(nodes.flat_map(|j| l.u(j)));
+        if dc.end_velocity {
+            cols.extend(l.end_velocity().expect("an end velocity"));
+        }
+        cols.extend(l.h());
+        debug_assert_eq!(cols.len(), dc.len(l.n, l.m));
+        cols
     }
 
     fn stage_vars(&self, k: usize) -> Vec<usize> {
@@ -436,7 +439,7 @@ impl<'a> Dmoc<'a> {
         for k in 0..l.nodes {
             if l.del_rows(k).is_some() {
                 let dc = self.del_columns(k);
-                let nc = dc.cols.len();
+                let nc = dc.len(n, m);
                 let block = &mut jac[pos..pos + n * nc];
                 block.fill(0.0);
                 // Stage k−1 contributes D2 L_d(q_{k−1}, q_k); stage k contributes D1 L_d(q_k, q_{k+1}).
@@ -540,6 +543,11 @@ impl<'a> Dmoc<'a> {
             if ft == 1 {
                 block[s * s - 1] = st.hess_hh;
             }
+            let midpoint_cost = self.sys.info().has_midpoint_cost && sigma != 0.0;
+            if !midpoint_cost && l.midpoint_constraints == 0 {
+                pos += s * s;
+                continue;
+            }
             let map = MidpointMap {
                 n,
                 h,
@@ -578,7 +586,7 @@ impl<'a> Dmoc<'a> {
                     block[s * s - 1] += weight * v;
                 }
             };
-            if self.sys.info().has_midpoint_cost && sigma != 0.0 {
+            if midpoint_cost {
                 map.compose(&iw.cost.grad, Some(&iw.cost.hess), &mut gz, Some(&mut hz));
                 add(block, sigma, true, &gz, &hz);
             }
@@ -601,11 +609,12 @@ impl<'a> Dmoc<'a> {
         // Node blocks over (q_j, u_j, h).
         let s = n + m + ft;
         let d = n + m;
+        let mut mu = vec![0.0; n];
         for (j, nw) in self.nodes.iter().enumerate() {
             let block = &mut hess[pos..pos + s * s];
             block.fill(0.0);
             // μ_j = (h/4) Σ_r c_rj λ_r over the DEL rows touching node j.
-            let mut mu = vec![0.0; n];
+            mu.fill(0.0);
             for r in j.saturating_sub(1)..=(j + 1).min(last) {
                 if let Some(rows) = l.del_rows(r) {
                     let wgt = 0.25 * h * l.force_weight(r, j);
@@ -783,7 +792,7 @@ impl Nlp for Dmoc<'_> {
                 jacobian.push(JacobianBlock {
                     row0: r.start,
                     rows: n,
-                    cols: self.del_columns(k).cols,
+                    cols: self.del_column_indices(k),
                 });
             }
             if l.node_constraints > 0 {

@@ -689,7 +689,8 @@ fn stuck_infeasible(model: &Model, pt: &Point, theta: f64, settings: &Settings) 
 /// The test is an LP solved by clarabel, about as costly as twenty SQP
 /// iterations of a fish strike; a penalty inflated by blown-up multipliers
 /// stays above its cap for dozens of iterations that do reduce the violation
-/// (25 tests in one start of a paper-spread `eua` strike, all negative). So
+/// (25 tests, all negative, in the default multistart of one paper-spread
+/// `eua` strike, most of them at consecutive iterations of one start). So
 /// the test backs off: after a negative one the next waits twice as many
 /// iterations as the last wait, and none runs while the violation has at
 /// least halved since the last one. A stationary point is still found, at

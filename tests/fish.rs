@@ -904,6 +904,73 @@ fn head_only_refinements_stay_on_their_branches() {
     }
 }
 
+/// A head-only strike of the paper spread (`c_nose_11_3` of BENCHMARKS.md)
+/// whose three cheapest optima at N = 40 all swing a coordinate radians in
+/// one step: grid artefacts, whose refinements to N = 80 run into the
+/// iteration limit.
+const ARTEFACT_HEAD_ONLY: &str = r#"
+[body]
+semi_axes = [4.93706357497972, 0.4694619546605609, 0.7001634811166711]
+[time]
+duration = 0.7790202584968795
+nodes = 80
+[start]
+q = [0, 0, 0, -0.11611303410815554, 0.24616315686250884, -0.012005089594533447]
+qdot = [11.882153647045753, -0.2051512238414377, -1.7808849684989063, 0, 0, 0]
+[end]
+nose = [4.713793048383865, 1.1140434347066033, 0.17443896712535678]
+[actuation]
+mode = "full"
+"#;
+
+#[test]
+fn when_the_cheapest_coarse_optima_are_grid_artefacts_a_resolved_one_is_refined_too() {
+    let inst = instance::parse(ARTEFACT_HEAD_ONLY, "artefact").unwrap();
+    let k = solve::default_starts(&inst);
+    let continued = solve_from(&inst, Starts::Continuation(k));
+    eprintln!("{:?}\n{:?}", continued.starts, continued.warnings);
+    assert_meets_spec(&inst, &continued);
+    // Refinements only (no multistart fell back to the fine grid): the three
+    // cheapest coarse branches and one more, resolved.
+    assert_eq!(continued.starts.len(), solve::REFINED_OPTIMA + 1);
+    assert!(
+        continued
+            .starts
+            .iter()
+            .all(|s| s.name.ends_with(&format!("(N = {})", solve::COARSE_NODES))),
+        "{:?}",
+        continued.starts
+    );
+    assert!(
+        continued
+            .warnings
+            .iter()
+            .any(|w| w.contains("cheapest coarse branch")),
+        "the lost cheapest branch is reported: {:?}",
+        continued.warnings
+    );
+    // The resolved branch is the answer, and it is the optimum of the
+    // multistart on the fine grid itself.
+    assert_eq!(
+        continued.best_start,
+        continued.starts[solve::REFINED_OPTIMA].name
+    );
+    let direct = solve_from(&inst, Starts::Multistart(k));
+    eprintln!(
+        "direct {:.6} ({:.2} s), continued {:.6} ({:.2} s)",
+        direct.best.objective,
+        direct.total_seconds,
+        continued.best.objective,
+        continued.total_seconds
+    );
+    assert!(
+        continued.best.objective <= direct.best.objective * (1.0 + 1e-6),
+        "continued {} against direct {}",
+        continued.best.objective,
+        direct.best.objective
+    );
+}
+
 #[test]
 fn continuation_on_a_coarse_instance_is_the_plain_multistart() {
     let inst = reference();

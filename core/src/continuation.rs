@@ -4,7 +4,9 @@
 //! Coarse grids are cheap to search but admit optima that are artefacts of
 //! the grid (a joint swinging several radians in one step), and rank the
 //! genuine ones by a cost that is only `O(h²)` accurate. So the starts are
-//! solved at `coarse_nodes`, the best [`REFINED_OPTIMA`] distinct optima are
+//! solved at `coarse_nodes`, the best [`REFINED_OPTIMA`] distinct optima (and
+//! the cheapest resolved one if all of those look under-resolved; see
+//! [`to_refine`]) are
 //! carried — trajectory and multipliers — to a grid twice as fine, refined
 //! there with at most [`REFINE_ITERATIONS`] iterations, and so on up to the
 //! problem's own `N`; the best refined optimum is the answer. A refinement
@@ -16,7 +18,7 @@
 
 use crate::basin_hopping::{self, Hopping, Round};
 use crate::multistart::{self, Multistart, NamedStart, StartRun};
-use crate::ocp::{OcpError, OcpResult, StartPoint};
+use crate::ocp::{self, OcpError, OcpResult, StartPoint};
 use crate::sqp::{Settings, Start, Status};
 use crate::system::System;
 use crate::transcription::{Dmoc, Guess, Layout, Spec};
@@ -60,6 +62,36 @@ pub fn best_distinct(ms: &Multistart) -> Vec<(String, OcpResult)> {
         .into_iter()
         .map(|(i, r)| (ms.runs[i].name.clone(), r.clone()))
         .collect()
+}
+
+/// The optima of `ms` to refine on the next grid: its [`best_distinct`], and,
+/// when every one of those is flagged by [`ocp::resolution_warnings`], also
+/// the cheapest optimum that is not.
+///
+/// A flagged optimum is likely an artefact of the grid (a joint swinging
+/// radians in one step) whose branch ends on the finer grid: when the
+/// cheapest few coarse optima are all such, every refinement failed and the
+/// whole multistart ran again on the fine grid.
+pub fn to_refine(ms: &Multistart) -> Vec<(String, OcpResult)> {
+    let mut kept = best_distinct(ms);
+    if kept.is_empty()
+        || kept
+            .iter()
+            .any(|(_, r)| ocp::resolution_warnings(r).is_empty())
+    {
+        return kept;
+    }
+    let resolved = ms
+        .results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.as_ref().map(|r| (i, r)))
+        .filter(|(_, r)| r.status == Status::Optimal && ocp::resolution_warnings(r).is_empty())
+        .min_by(|a, b| a.1.objective.total_cmp(&b.1.objective).then(a.0.cmp(&b.0)));
+    if let Some((i, r)) = resolved {
+        kept.push((ms.runs[i].name.clone(), r.clone()));
+    }
+    kept
 }
 
 /// A start on `fine` from `coarse`, an optimum of the same problem solved on
@@ -197,7 +229,7 @@ pub fn solve_with<E: From<OcpError>>(
         ..settings.clone()
     };
     let mut nodes = coarse_nodes;
-    let mut kept: Vec<(String, OcpResult)> = best_distinct(&ms)
+    let mut kept: Vec<(String, OcpResult)> = to_refine(&ms)
         .into_iter()
         .map(|(name, r)| (format!("{name} (N = {coarse_nodes})"), r))
         .collect();
@@ -223,7 +255,7 @@ pub fn solve_with<E: From<OcpError>>(
             refined: true,
             runs: ms.runs.clone(),
         });
-        kept = best_distinct(&ms);
+        kept = to_refine(&ms);
     }
     if kept.is_empty() {
         // Nothing optimal to refine (on the coarse grid, or no refinement

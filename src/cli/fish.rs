@@ -66,8 +66,9 @@ pub struct StrikeArgs {
     hops: Option<usize>,
     /// Run the multistart on the instance's own nodes even above 40 (by
     /// default a finer instance is solved by continuation in N: the
-    /// multistart at 40 nodes, then its best three distinct optima refined
-    /// on grids twice as fine at a time).
+    /// multistart at 40 nodes, then its best three distinct optima, and the
+    /// cheapest resolved one if those all look under-resolved, refined on
+    /// grids twice as fine at a time).
     #[arg(long)]
     no_continuation: bool,
     /// Write the result as JSON.

@@ -54,7 +54,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     hops: usize,
     /// Continuation in N: solve the starts on a grid of this many nodes,
-    /// then refine the best three distinct optima on grids twice as fine at
+    /// then refine the best three distinct optima (and the cheapest resolved
+    /// one if those all look under-resolved) on grids twice as fine at
     /// a time up to N, each from the optimum of the grid before (trajectory
     /// and multipliers, at most 50 iterations). At least 3, below N.
     #[arg(long)]

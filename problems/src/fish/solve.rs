@@ -176,7 +176,8 @@ pub enum Starts {
     /// strike that turns its heading far the [`PITCH_OVER_TURNS`]).
     Multistart(usize),
     /// [`Starts::Multistart`]`(k)` at [`COARSE_NODES`] nodes, then its best
-    /// [`REFINED_OPTIMA`] distinct optima refined on grids twice as fine at a
+    /// [`REFINED_OPTIMA`] distinct optima (see
+    /// [`dmoc_core::continuation::to_refine`]) refined on grids twice as fine at a
     /// time up to the instance's nodes (continuation in `N`); the plain
     /// multistart for an instance of at most [`COARSE_NODES`] nodes.
     Continuation(usize),

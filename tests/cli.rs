@@ -257,6 +257,66 @@ fn solve_writes_the_result_as_json_and_the_trajectory_as_csv() {
 }
 
 #[test]
+fn progress_lines_report_each_batch_and_round_on_standard_error() {
+    // Forced on: a line before and after every batch of starts, one per
+    // round of basin hopping, timed; the summary on standard output as always.
+    let r = dmoc(&["fish", "strike", "--progress", "always"]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    eprintln!("{}", r.stderr);
+    let lines: Vec<&str> = r.stderr.lines().collect();
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.starts_with('[') && l.contains(" s] ")),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(
+        lines[0].split("] ").nth(1),
+        Some("solving 8 starts at N = 40 …")
+    );
+    assert!(
+        lines[1].contains(
+            "8 starts at N = 40: 8 optimal, best 43745.181048 (pitch-over-, reached by 4)"
+        ),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        r.stderr.contains("hop round 1: best 43745.181048"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("hop round 2: "), "{}", r.stderr);
+    assert!(!r.stdout.contains("] solving"), "{}", r.stdout);
+    assert!(r.stdout.contains("cost C_d = 43745.181048"), "{}", r.stdout);
+    // `dmoc solve` reports its batches too; off by default when standard
+    // error is not a terminal (as here), and with `never`.
+    let s = dmoc(&[
+        "solve",
+        "double_pendulum",
+        "--multistart",
+        "4",
+        "--progress",
+        "always",
+    ]);
+    assert_eq!(s.code, 0, "{}", s.describe());
+    assert!(s.stderr.contains("] 4 starts at N = "), "{}", s.stderr);
+    for args in [
+        &["fish", "strike"][..],
+        &["fish", "strike", "--progress", "never"],
+    ] {
+        let q = dmoc(args);
+        assert_eq!(q.code, 0, "{}", q.describe());
+        assert!(
+            !q.stderr.contains("starts at N ="),
+            "{args:?}: {}",
+            q.stderr
+        );
+    }
+}
+
+#[test]
 fn solve_with_a_multistart_lists_its_starts_and_keeps_the_best() {
     let json = TempFile::new("M.json");
     let r = dmoc(&[

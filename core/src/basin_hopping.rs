@@ -119,6 +119,16 @@ pub fn improve(
             best,
             improved,
         });
+        log::info!(
+            "hop round {}: {} — {}",
+            r + 1,
+            best.map_or("none optimal".to_string(), |b| format!("best {b:.6}")),
+            if improved {
+                format!("cheaper than {from:.6}: the centre moves")
+            } else {
+                format!("nothing cheaper than {from:.6}")
+            }
+        );
         idle = if improved { 0 } else { idle + 1 };
         if idle >= hopping.patience {
             break;

@@ -78,6 +78,31 @@ impl Multistart {
         self.runs.iter().filter(|r| r.reached_best).count()
     }
 
+    /// One line for progress reports: how many starts at `nodes` nodes were
+    /// optimal, the best and where it came from, the wall time.
+    pub fn summary(&self, nodes: usize) -> String {
+        let optimal = self
+            .runs
+            .iter()
+            .filter(|r| r.status == Status::Optimal)
+            .count();
+        let best = match self.best {
+            Some(b) => format!(
+                "best {:.6} ({}, reached by {})",
+                self.runs[b].objective,
+                self.runs[b].name,
+                self.reached_best()
+            ),
+            None => "none optimal".to_string(),
+        };
+        format!(
+            "{} start{} at N = {nodes}: {optimal} optimal, {best} — {:.2} s",
+            self.runs.len(),
+            if self.runs.len() == 1 { "" } else { "s" },
+            self.seconds
+        )
+    }
+
     /// Appends the runs of `more` (solved after these); its best becomes the
     /// best if `takes_best`, and `reached_best` is recounted over all runs.
     pub fn append(&mut self, more: Multistart, takes_best: bool) {
@@ -186,6 +211,12 @@ pub fn solve(
     // every start's solver (a single start analyses it in its own solve, and
     // its `solve_seconds` count the analysis, like IPOPT's own time).
     spec.validate(sys)?;
+    log::info!(
+        "solving {} start{} at N = {} …",
+        starts.len(),
+        if starts.len() == 1 { "" } else { "s" },
+        spec.nodes
+    );
     let mut solver = Solver::new(settings.clone());
     if starts.len() > 1 {
         solver.prepare(&Dmoc::new(sys, spec.clone())?)?;
@@ -236,10 +267,12 @@ pub fn solve(
             },
         })
         .collect();
-    Ok(Multistart {
+    let ms = Multistart {
         runs,
         results: outcomes.into_iter().map(Result::ok).collect(),
         best,
         seconds: t0.elapsed().as_secs_f64(),
-    })
+    };
+    log::info!("{}", ms.summary(spec.nodes));
+    Ok(ms)
 }

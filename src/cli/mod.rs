@@ -16,6 +16,7 @@ macro_rules! say {
 mod common;
 mod fish;
 mod fish_validate;
+mod progress;
 mod simulate;
 mod solve;
 
@@ -27,6 +28,11 @@ pub use common::CliError;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Progress lines on standard error while solving (each batch of
+    /// starts, each round of basin hopping): `auto` prints them when
+    /// standard error is a terminal.
+    #[arg(long, value_enum, global = true, default_value = "auto")]
+    progress: progress::When,
 }
 
 #[derive(Subcommand, Debug)]
@@ -56,6 +62,7 @@ enum Command {
 /// Runs the program; returns the exit code.
 pub fn run() -> i32 {
     let cli = Cli::parse();
+    progress::install(cli.progress);
     let outcome = match cli.command {
         Command::List => list(),
         Command::Simulate(a) => simulate::run(a),

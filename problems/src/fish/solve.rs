@@ -507,6 +507,7 @@ fn terminal_orientation_starts(
             d[1].atan2(d[0]),
         ],
     ));
+    let t0 = std::time::Instant::now();
     let mut proxy = inst.clone();
     proxy.variant = Variant::Strike;
     proxy.spec.end_outputs.clear();
@@ -538,6 +539,13 @@ fn terminal_orientation_starts(
             (r.status == Status::Optimal).then(|| (name.clone(), *group, r))
         })
         .collect();
+    log::info!(
+        "{} full-terminal proxies at N = {}: {} optimal — {:.2} s",
+        orientations.len(),
+        proxy.spec.nodes,
+        results.len(),
+        t0.elapsed().as_secs_f64()
+    );
     let mut ranked: Vec<&(String, usize, OcpResult)> = results.iter().collect();
     ranked.sort_by(|a, b| a.2.objective.total_cmp(&b.2.objective));
     let mut seeds: Vec<&(String, usize, OcpResult)> = Vec::new();

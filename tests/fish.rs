@@ -600,9 +600,28 @@ mode = "eua"
 "#;
 
 #[test]
-fn every_default_start_of_an_eua_strike_converges() {
+fn every_shaped_start_of_an_eua_strike_converges_and_a_random_one_that_fails_says_why() {
     let inst = instance::parse(CREEPING_EUA, "eua").unwrap();
-    let r = solve_defaults_all_optimal(&inst, "eua");
+    // Every shaped start and the first five random ones (the default before
+    // `SURGELESS_STARTS`) end optimal; of the ten random starts after them
+    // two end `numerical_error` (random-9, random-15), each with its reason.
+    let r = solve_defaults_ending(&inst, "eua", &[Status::Optimal, Status::NumericalError]);
+    let randoms = starts_of(&r)
+        .iter()
+        .filter(|s| s.name.starts_with("random-"))
+        .count();
+    assert_eq!(randoms, solve::SURGELESS_STARTS - solve::STARTS.len());
+    for s in starts_of(&r) {
+        let random_index = s
+            .name
+            .strip_prefix("random-")
+            .map(|i| i.parse::<usize>().expect("a numbered random start"));
+        if random_index.is_none_or(|i| i <= 5) {
+            assert_eq!(s.status, Status::Optimal, "{s:?}");
+        } else if s.status != Status::Optimal {
+            assert!(!s.message.is_empty(), "{s:?}");
+        }
+    }
     assert_meets_spec(&inst, &r);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");

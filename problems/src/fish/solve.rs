@@ -106,9 +106,8 @@ pub const TURN_YAW: f64 = 0.9;
 /// Whether a multistart of `inst` adds the [`PITCH_OVER_TURNS`]: a full
 /// terminal (fixed or free final velocity) turning the heading by
 /// [`TURN_YAW`] or more, fully actuated (fixed or free duration) or without
-/// a surge force at a fixed duration (`eua`; the kinds that
-/// [`WIDE_STARTS`] calls rugged, but for head-only strikes, which have their
-/// own seeds).
+/// a surge force at a fixed duration (`eua`; the rugged kinds, but for
+/// head-only strikes, which have their own seeds).
 pub fn adds_pitch_over_turns(inst: &FishInstance) -> bool {
     let s = &inst.spec;
     (inst.actuation.mask == Actuation::FULL.mask || surgeless(inst))
@@ -122,9 +121,9 @@ pub fn adds_pitch_over_turns(inst: &FishInstance) -> bool {
 /// start, which converges in 12–25 iterations.
 pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 
-/// The default for the rugged kinds — no surge force (`F1 = 0`: `eua`, or
-/// a mask without `F1`) at fixed duration, or a head-only terminal: every
-/// shaped start and five [`random_start`]s.
+/// The default for a head-only terminal (and, before
+/// [`SURGELESS_STARTS`], for no surge force too): every shaped start and
+/// five [`random_start`]s.
 ///
 /// A fish without a surge force must turn its sway and heave forces
 /// forward, and its cheapest strikes roll or yaw far from every shaped
@@ -140,18 +139,37 @@ pub const UNDERACTUATED_STARTS: usize = STARTS.len();
 /// time: neither gets them (BENCHMARKS.md, "Random starts").
 pub const WIDE_STARTS: usize = STARTS.len() + 5;
 
+/// The default without a surge force at a fixed duration (`eua`, or a mask
+/// without `F1`): every shaped start and fifteen [`random_start`]s — the
+/// rugged kind whose cheapest strikes only random starts reach.
+///
+/// With the five of [`WIDE_STARTS`] the default multistart (with its basin
+/// hopping) ended above the cheapest optimum known (runs with 5, 10 and 15
+/// random starts, and an earlier one of 41–61 starts) on 5 of the 18 `eua`
+/// strikes of the wide spread, by up to
+/// 15.4 % (1.94 % on average), and on 1 of the 8 of the paper spread, by
+/// 44 %; with fifteen on 2 of 18 (0.83 % on average) and 0 of 8, for
+/// 31.2 → 39.6 s and 5.0 → 8.7 s of wall time. Ten were not enough (4 of
+/// 18). More starts can also move the hopping's centre to a branch whose
+/// hops end costlier: one wide strike lost 8.3 % that way (BENCHMARKS.md,
+/// "Fifteen random starts without a surge force").
+pub const SURGELESS_STARTS: usize = STARTS.len() + 15;
+
 /// Whether the strike has no surge force (`F1 = 0`: `eua`, or a mask without
 /// `F1`) at a fixed duration.
 fn surgeless(inst: &FishInstance) -> bool {
     !inst.actuation.mask[0] && inst.variant != Variant::TimeFree
 }
 
-/// The default number of starts for the instance: [`WIDE_STARTS`] for the
-/// rugged kinds (see there), else [`UNDERACTUATED_STARTS`] underactuated and
+/// The default number of starts for the instance: [`SURGELESS_STARTS`]
+/// without a surge force at a fixed duration, [`WIDE_STARTS`] for a
+/// head-only terminal, else [`UNDERACTUATED_STARTS`] underactuated and
 /// [`DEFAULT_STARTS`] fully actuated.
 pub fn default_starts(inst: &FishInstance) -> usize {
     let mask = inst.actuation.mask;
-    if surgeless(inst) || inst.variant == Variant::HeadOnly {
+    if surgeless(inst) {
+        SURGELESS_STARTS
+    } else if inst.variant == Variant::HeadOnly {
         WIDE_STARTS
     } else if mask != Actuation::FULL.mask {
         UNDERACTUATED_STARTS

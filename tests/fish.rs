@@ -923,28 +923,14 @@ fn head_only_refinements_stay_on_their_branches() {
     }
 }
 
-/// A head-only strike of the paper spread (`c_nose_11_3` of BENCHMARKS.md)
-/// whose three cheapest optima at N = 40 all swing a coordinate radians in
-/// one step: grid artefacts, whose refinements to N = 80 run into the
-/// iteration limit.
-const ARTEFACT_HEAD_ONLY: &str = r#"
-[body]
-semi_axes = [4.93706357497972, 0.4694619546605609, 0.7001634811166711]
-[time]
-duration = 0.7790202584968795
-nodes = 80
-[start]
-q = [0, 0, 0, -0.11611303410815554, 0.24616315686250884, -0.012005089594533447]
-qdot = [11.882153647045753, -0.2051512238414377, -1.7808849684989063, 0, 0, 0]
-[end]
-nose = [4.713793048383865, 1.1140434347066033, 0.17443896712535678]
-[actuation]
-mode = "full"
-"#;
-
 #[test]
 fn when_the_cheapest_coarse_optima_are_grid_artefacts_a_resolved_one_is_refined_too() {
-    let inst = instance::parse(ARTEFACT_HEAD_ONLY, "artefact").unwrap();
+    // `STALLING_HEAD_ONLY` (`c_nose_11_3` of the paper spread) at N = 80: its
+    // three cheapest optima at N = 40 all swing a coordinate radians in one
+    // step, grid artefacts whose refinements run into the iteration limit.
+    let inst = instance::parse(STALLING_HEAD_ONLY, "artefact")
+        .unwrap()
+        .with_nodes(80);
     let k = solve::default_starts(&inst);
     let continued = solve_from(&inst, Starts::Continuation(k));
     eprintln!("{:?}\n{:?}", continued.starts, continued.warnings);

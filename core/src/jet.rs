@@ -152,13 +152,30 @@ impl VectorJet {
     }
 }
 
-fn constants<D: Dual>(x: &[f64]) -> Vec<Real<D>> {
-    x.iter().map(|&v| Real::constant(v)).collect()
+/// The most inputs a kernel evaluation keeps on the stack; longer inputs go
+/// to the heap. Every problem file in this workspace fits: a jet is taken per
+/// stage and node of every evaluation, and a heap allocation for each cost
+/// more than the fish's force jet's arithmetic.
+const INLINE_INPUTS: usize = 16;
+
+/// Runs `body` on `x` as constants of `D`: in a stack buffer up to
+/// [`INLINE_INPUTS`] entries, on the heap beyond.
+fn with_constants<D: Dual, R>(x: &[f64], body: impl FnOnce(&mut [Real<D>]) -> R) -> R {
+    if x.len() <= INLINE_INPUTS {
+        let mut buf = [Real::<D>::constant(0.0); INLINE_INPUTS];
+        for (b, &v) in buf.iter_mut().zip(x) {
+            *b = Real::constant(v);
+        }
+        body(&mut buf[..x.len()])
+    } else {
+        let mut xs: Vec<Real<D>> = x.iter().map(|&v| Real::constant(v)).collect();
+        body(&mut xs)
+    }
 }
 
 /// f(x) in plain `f64`.
 pub fn scalar_value<F: ScalarFn>(f: &F, x: &[f64]) -> f64 {
-    f.eval::<f64>(&constants(x)).re()
+    with_constants(x, |xs| f.eval::<f64>(xs)).re()
 }
 
 /// Value, gradient and Hessian of a scalar function, differentiating only the
@@ -176,11 +193,16 @@ pub fn scalar_jet<const K: usize, F: ScalarFn>(
     match order {
         Order::Value => out.value = scalar_value(f, x),
         Order::Gradient => {
-            let mut xs = constants::<DualVec<f64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-            }
-            let y = f.eval(&xs).0;
+            let seed = |xs: &mut [Real<DualVec<f64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+                }
+            };
+            let y = with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs)
+            })
+            .0;
             out.value = y.re;
             if let Some(g) = y.eps.0 {
                 for (a, &i) in active.iter().enumerate() {
@@ -189,11 +211,16 @@ pub fn scalar_jet<const K: usize, F: ScalarFn>(
             }
         }
         Order::Hessian => {
-            let mut xs = constants::<Dual2Vec<f64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-            }
-            let y = f.eval(&xs).0;
+            let seed = |xs: &mut [Real<Dual2Vec<f64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+                }
+            };
+            let y = with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs)
+            })
+            .0;
             out.value = y.re;
             if let Some(g) = y.v1.0 {
                 for (a, &i) in active.iter().enumerate() {
@@ -227,11 +254,17 @@ pub fn scalar_jet3<const K: usize, F: ScalarFn>(
     debug_assert_eq!(out.dim(), n);
     debug_assert_eq!(w.len(), n);
     out.clear();
-    let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
-    for (a, &i) in active.iter().enumerate() {
-        xs[i] = Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
-    }
-    let y = f.eval(&xs).0;
+    let seed = |xs: &mut [Real<Dual2Vec<Dual64, Const<K>>>]| {
+        for (a, &i) in active.iter().enumerate() {
+            xs[i] =
+                Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
+        }
+    };
+    let y = with_constants(x, |xs| {
+        seed(xs);
+        f.eval(xs)
+    })
+    .0;
     out.value = y.re.re;
     if let Some(g) = y.v1.0 {
         for (a, &i) in active.iter().enumerate() {
@@ -251,7 +284,7 @@ pub fn scalar_jet3<const K: usize, F: ScalarFn>(
 /// f(x) of a vector function in plain `f64`.
 pub fn vector_value<F: VectorFn>(f: &F, x: &[f64], out: &mut [f64]) {
     let mut ys = vec![Real::<f64>::constant(0.0); out.len()];
-    f.eval(&constants(x), &mut ys);
+    with_constants(x, |xs| f.eval(xs, &mut ys));
     for (o, y) in out.iter_mut().zip(&ys) {
         *o = y.re();
     }
@@ -273,12 +306,16 @@ pub fn vector_jet<const K: usize, F: VectorFn>(
     match order {
         Order::Value => vector_value(f, x, &mut out.value),
         Order::Gradient => {
-            let mut xs = constants::<DualVec<f64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-            }
+            let seed = |xs: &mut [Real<DualVec<f64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+                }
+            };
             let mut ys = vec![Real::constant(0.0); m];
-            f.eval(&xs, &mut ys);
+            with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs, &mut ys)
+            });
             for (r, y) in ys.into_iter().enumerate() {
                 out.value[r] = y.0.re;
                 if let Some(g) = y.0.eps.0 {
@@ -289,12 +326,16 @@ pub fn vector_jet<const K: usize, F: VectorFn>(
             }
         }
         Order::Hessian => {
-            let mut xs = constants::<Dual2Vec<f64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-            }
+            let seed = |xs: &mut [Real<Dual2Vec<f64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+                }
+            };
             let mut ys = vec![Real::constant(0.0); m];
-            f.eval(&xs, &mut ys);
+            with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs, &mut ys)
+            });
             for (r, y) in ys.into_iter().enumerate() {
                 out.value[r] = y.0.re;
                 if let Some(g) = y.0.v1.0 {
@@ -329,12 +370,17 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
     debug_assert_eq!(out.dim(), n);
     out.clear(Order::Hessian);
     out.third.fill(0.0);
-    let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
-    for (a, &i) in active.iter().enumerate() {
-        xs[i] = Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
-    }
+    let seed = |xs: &mut [Real<Dual2Vec<Dual64, Const<K>>>]| {
+        for (a, &i) in active.iter().enumerate() {
+            xs[i] =
+                Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
+        }
+    };
     let mut ys = vec![Real::constant(0.0); m];
-    f.eval(&xs, &mut ys);
+    with_constants(x, |xs| {
+        seed(xs);
+        f.eval(xs, &mut ys)
+    });
     for (r, y) in ys.into_iter().enumerate() {
         out.value[r] = y.0.re.re;
         if let Some(g) = y.0.v1.0 {
@@ -469,14 +515,19 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
     );
     match (order, w) {
         (_, Some(w)) => {
-            let mut xs = constants::<Dual2Vec<Dual64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(
-                    Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a),
-                );
-            }
+            let seed = |xs: &mut [Real<Dual2Vec<Dual64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(
+                        Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i]))
+                            .derivative(a),
+                    );
+                }
+            };
             let mut ys = [Real::constant(0.0); M];
-            f.eval(&xs, &mut ys);
+            with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs, &mut ys)
+            });
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re.re;
@@ -497,7 +548,7 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
         }
         (Order::Value, None) => {
             let mut ys = [Real::<f64>::constant(0.0); M];
-            f.eval(&constants(x), &mut ys);
+            with_constants(x, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
                 out.value[r] = ys[r].re();
                 if out.value[r] != 0.0 {
@@ -506,12 +557,16 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
             }
         }
         (Order::Gradient, None) => {
-            let mut xs = constants::<DualVec<f64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-            }
+            let seed = |xs: &mut [Real<DualVec<f64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+                }
+            };
             let mut ys = [Real::constant(0.0); M];
-            f.eval(&xs, &mut ys);
+            with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs, &mut ys)
+            });
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re;
@@ -529,12 +584,16 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
             }
         }
         (Order::Hessian, None) => {
-            let mut xs = constants::<Dual2Vec<f64, Const<K>>>(x);
-            for (a, &i) in active.iter().enumerate() {
-                xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-            }
+            let seed = |xs: &mut [Real<Dual2Vec<f64, Const<K>>>]| {
+                for (a, &i) in active.iter().enumerate() {
+                    xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+                }
+            };
             let mut ys = [Real::constant(0.0); M];
-            f.eval(&xs, &mut ys);
+            with_constants(x, |xs| {
+                seed(xs);
+                f.eval(xs, &mut ys)
+            });
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re;

@@ -1463,3 +1463,69 @@ fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
     );
     assert_meets_spec(&inst, &strike);
 }
+
+/// The reference body and start with a torque-only mask and the end `end_q`.
+fn torques_only(end_q: &str) -> FishInstance {
+    let text = REFERENCE_INSTANCE
+        .replace("q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]", end_q)
+        .replace(
+            "mode = \"full\"",
+            "mask = [false, false, false, true, true, true]",
+        );
+    instance::parse(&text, "torques only").unwrap()
+}
+
+#[test]
+fn without_a_body_force_the_linear_momentum_is_conserved_and_a_target_behind_is_an_error() {
+    // A target ahead: reachable by turning alone.
+    let inst = torques_only("q = [5.0, 0.5, -0.5, 0.3, 0.1, 0.4]");
+    let r = solve_from(&inst, Starts::Single(Guess::Linear));
+    assert_meets_spec(&inst, &r);
+    let b = &inst.body;
+    let row = |v: &[f64]| -> [f64; 6] { std::array::from_fn(|i| v[i]) };
+    let p_start = momentum(b, &row(&inst.spec.start_q), &row(&inst.spec.start_qdot));
+    let h = r.best.h;
+    let q = &r.best.q;
+    let mut along = 0.0;
+    for n in 0..q.len() - 1 {
+        let mid: [f64; 6] = std::array::from_fn(|i| 0.5 * (q[n][i] + q[n + 1][i]));
+        let vel: [f64; 6] = std::array::from_fn(|i| (q[n + 1][i] - q[n][i]) / h);
+        // The midpoint momentum of every interval is the start's (module
+        // `reachability`: the b-rows of (A13) and (A14)).
+        let p = momentum(b, &mid, &vel);
+        for i in 0..3 {
+            assert!(
+                (p[i] - p_start[i]).abs() <= 1e-8 * p_start[i].abs().max(1.0),
+                "interval {n}: P_{i} = {} against {} at the start",
+                p[i],
+                p_start[i]
+            );
+        }
+        along += (0..3)
+            .map(|i| (q[n + 1][i] - q[n][i]) * p_start[i])
+            .sum::<f64>();
+    }
+    // The displacement along P lies where the reachability check expects it.
+    let pp: f64 = (0..3).map(|i| p_start[i] * p_start[i]).sum();
+    let m = b.effective_mass;
+    let (m_min, m_max) = (m[0].min(m[1]).min(m[2]), m[0].max(m[1]).max(m[2]));
+    let t = inst.spec.duration;
+    assert!(
+        t * pp / m_max <= along && along <= t * pp / m_min,
+        "d·P = {along} outside [{}, {}]",
+        t * pp / m_max,
+        t * pp / m_min
+    );
+    // A target behind the fish: no trajectory reaches it, and the solve says
+    // so at once instead of ending locally infeasible after every start.
+    let behind = torques_only("q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]");
+    match solve::solve(&behind, &Starts::Multistart(1), &Settings::default()) {
+        Err(solve::FishError::Unreachable(why)) => {
+            assert!(
+                why.contains("[end] q") && why.contains("[actuation]"),
+                "{why}"
+            );
+        }
+        other => panic!("expected the strike to be impossible, got {other:?}"),
+    }
+}

@@ -4,10 +4,12 @@
 //! - [`strike`]: the strike problem file (spec §3–§5), which its variants reuse;
 //! - [`variants`]: fixed end velocity, head-only terminal, time-free;
 //! - [`instance`]: the fish instance schema and the reference instance (§7);
+//! - [`reachability`]: what a strike without a body force cannot reach;
 //! - [`solve`]: initial guesses, the default multistart, and the result record;
 //! - [`validation`]: the discretization checks of §6.
 pub mod body;
 pub mod instance;
+pub mod reachability;
 pub mod solve;
 pub mod strike;
 pub mod validation;

@@ -245,6 +245,9 @@ pub enum FishError {
     /// No start ended optimal.
     #[error("no start reached an optimum: {0}")]
     NoOptimum(String),
+    /// Boundary data no trajectory can meet ([`super::reachability`]).
+    #[error("the strike is impossible: {0}")]
+    Unreachable(String),
 }
 
 /// The result of a fish solve, as written to `result.json`.
@@ -620,6 +623,7 @@ pub fn solve_hopping(
     hopping: Option<&Hopping>,
 ) -> Result<StrikeResult, FishError> {
     let t0 = std::time::Instant::now();
+    super::reachability::check(inst).map_err(FishError::Unreachable)?;
     if let Starts::Continuation(k) = starts {
         if inst.spec.nodes <= COARSE_NODES {
             return solve_hopping(inst, &Starts::Multistart(*k), settings, hopping);

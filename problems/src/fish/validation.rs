@@ -139,7 +139,7 @@ pub enum ValidationError {
 }
 
 /// `R = Rx(φ) Ry(θ) Rz(ψ)` (A1): body to lab.
-fn rotation(eta: [f64; 3]) -> Matrix3<f64> {
+pub(crate) fn rotation(eta: [f64; 3]) -> Matrix3<f64> {
     let (sf, cf) = eta[0].sin_cos();
     let (st, ct) = eta[1].sin_cos();
     let (sp, cp) = eta[2].sin_cos();

@@ -113,10 +113,22 @@ pub trait Nlp {
 
 /// Checks that every value of a filled buffer is finite.
 pub fn check_finite(what: &'static str, values: &[f64]) -> Result<(), EvalError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(EvalError::NotFinite { what, index }),
-        None => Ok(()),
+    // `v · 0` is NaN exactly when `v` is not finite: four running sums of it
+    // vectorize, where a search for the first bad entry branches per entry
+    // (1 % of a fish solve). The search runs only to name the entry.
+    let chunks = values.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
+    let mut acc = [0.0f64; 4];
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] += c[k] * 0.0;
+        }
     }
+    if ((acc[0] + acc[1]) + (acc[2] + acc[3]) + tail).is_nan() {
+        let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+        return Err(EvalError::NotFinite { what, index });
+    }
+    Ok(())
 }
 
 pub mod dense {
@@ -249,5 +261,38 @@ pub mod dense {
     fn to_array<D: Dual, const N: usize>(v: Vec<Real<D>>) -> [Real<D>; N] {
         v.try_into()
             .unwrap_or_else(|_| unreachable!("length checked"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{EvalError, check_finite};
+
+    #[test]
+    fn check_finite_names_the_first_entry_that_is_not_finite() {
+        let mut v: Vec<f64> = (0..23).map(|i| 1e300 * (i as f64 - 11.0)).collect();
+        assert_eq!(check_finite("v", &v), Ok(()));
+        for (at, bad) in [(0, f64::NAN), (5, f64::INFINITY), (22, f64::NEG_INFINITY)] {
+            let keep = v[at];
+            v[at] = bad;
+            assert_eq!(
+                check_finite("v", &v),
+                Err(EvalError::NotFinite {
+                    what: "v",
+                    index: at
+                })
+            );
+            v[at] = keep;
+        }
+        v[9] = f64::NAN;
+        v[17] = f64::INFINITY;
+        assert_eq!(
+            check_finite("v", &v),
+            Err(EvalError::NotFinite {
+                what: "v",
+                index: 9
+            })
+        );
+        assert_eq!(check_finite("empty", &[]), Ok(()));
     }
 }

@@ -45,17 +45,6 @@ impl MidpointMap {
         MidpointMap { n, h, y }
     }
 
-    /// Moves the map to the interval `[q0, q1]` of length `h`, in place.
-    pub fn set(&mut self, q0: &[f64], q1: &[f64], h: f64) {
-        let n = self.n;
-        debug_assert_eq!(q0.len(), n);
-        self.h = h;
-        for i in 0..n {
-            self.y[i] = 0.5 * (q0[i] + q1[i]);
-            self.y[n + i] = (q1[i] - q0[i]) / h;
-        }
-    }
-
     /// `∂ȳ_r/∂z_c` for r over ȳ (2n) and c over z (2n).
     #[inline]
     pub fn p(&self, r: usize, c: usize) -> f64 {
@@ -184,10 +173,6 @@ pub struct StageJet {
     /// Its second derivative in `h`.
     pub hess_hh: f64,
     lj: ScalarJet,
-    /// The midpoint map of the last evaluation.
-    map: MidpointMap,
-    /// The direction `w` of `D³L[w]` (2n).
-    w: Vec<f64>,
 }
 
 impl StageJet {
@@ -204,18 +189,7 @@ impl StageJet {
             hess_h: vec![0.0; 2 * n],
             hess_hh: 0.0,
             lj: ScalarJet::new(2 * n),
-            map: MidpointMap {
-                n,
-                h: 1.0,
-                y: vec![0.0; 2 * n],
-            },
-            w: vec![0.0; 2 * n],
         }
-    }
-
-    /// The midpoint map `ȳ = (q̄, q̇̄)` of the last evaluated stage.
-    pub fn midpoint(&self) -> &MidpointMap {
-        &self.map
     }
 
     /// Evaluates the stage `[q0, q1]` of length `h`.
@@ -235,21 +209,21 @@ impl StageJet {
     ) {
         let n = self.n;
         let d = 2 * n;
-        self.map.set(q0, q1, h);
-        let map = &self.map;
+        let map = MidpointMap::new(q0, q1, h);
         let w = lambda.map(|(l0, l1)| {
+            let mut w = vec![0.0; d];
             for i in 0..n {
-                self.w[i] = 0.5 * h * (l0[i] + l1[i]);
-                self.w[n + i] = l1[i] - l0[i];
+                w[i] = 0.5 * h * (l0[i] + l1[i]);
+                w[n + i] = l1[i] - l0[i];
             }
-            &self.w[..]
+            w
         });
         let lorder = match (order, lambda.is_some()) {
             (_, true) => Order::Hessian,
             (Order::Value, false) => Order::Gradient,
             (_, false) => Order::Hessian,
         };
-        sys.lagrangian_jet(&map.y, lorder, w, &mut self.lj);
+        sys.lagrangian_jet(&map.y, lorder, w.as_deref(), &mut self.lj);
         let lj = &self.lj;
         let (lq, lv) = lj.grad.split_at(n);
         self.ld = h * lj.value;
@@ -276,7 +250,7 @@ impl StageJet {
                 self.jac_h[n + i] = 0.5 * lq[i] - 0.5 * bv - ev / h;
             }
         }
-        let (Some((l0, l1)), Some(w)) = (lambda, w) else {
+        let (Some((l0, l1)), Some(w)) = (lambda, w.as_ref()) else {
             return;
         };
         // Hessian of Φ over z: Pᵀ D³L[w] P.

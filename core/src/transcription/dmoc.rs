@@ -256,12 +256,13 @@ impl<'a> Dmoc<'a> {
             let lam = lambda.map(|_| (del_lambda(k), del_lambda(k + 1)));
             iw.stage
                 .evaluate(sys, q0, q1, h, stage_order, lam, free && need_d);
-            iw.map_y.copy_from_slice(&iw.stage.midpoint().y);
+            let map = MidpointMap::new(q0, q1, h);
+            iw.map_y.copy_from_slice(&map.y);
             if sys.info().has_midpoint_cost {
-                sys.midpoint_cost_jet(&iw.map_y, node_order, &mut iw.cost);
+                sys.midpoint_cost_jet(&map.y, node_order, &mut iw.cost);
             }
             if l.midpoint_constraints > 0 {
-                sys.midpoint_constraints_jet(&iw.map_y, node_order, &mut iw.constraints);
+                sys.midpoint_constraints_jet(&map.y, node_order, &mut iw.constraints);
             }
         };
         let node = |(k, nw): (usize, &mut NodeWork)| {

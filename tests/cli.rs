@@ -573,6 +573,35 @@ fn bad_command_lines_exit_2_with_a_message() {
     println!("no repeat: {}", r.stderr.trim());
     assert_eq!(r.code, 2, "{}", r.describe());
     assert!(r.stderr.contains("--repeat"), "{}", r.describe());
+
+    // Turning alone cannot bring the fish to a target behind it (its linear
+    // momentum is conserved): an error naming the file, the keys and the
+    // numbers, at once, from `strike` and `validate` — and `--mode full`
+    // makes the same file solvable.
+    let torques_only = TempFile::with_text(
+        "torques-only.toml",
+        "[body]\nsemi_axes = [4.105, 0.399, 0.851]\n[time]\nduration = 0.6333\nnodes = 40\n\
+         [start]\nq = [0.0, 0.0, 0.0, 0.0, 0.15, 0.0]\n\
+         qdot = [9.887710779360422, 0.0, -1.494381324735992, 0.0, 0.0, 0.0]\n\
+         [end]\nq = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]\n\
+         [actuation]\nmask = [false, false, false, true, true, true]\n",
+    );
+    for cmd in ["strike", "validate"] {
+        let r = dmoc(&["fish", cmd, torques_only.arg()]);
+        println!("torques only: {}", r.stderr.trim());
+        assert_eq!(r.code, 2, "{}", r.describe());
+        for says in [
+            torques_only.arg(),
+            "impossible",
+            "[actuation]",
+            "[end] q",
+            "d·P",
+        ] {
+            assert!(r.stderr.contains(says), "{says}: {}", r.describe());
+        }
+    }
+    let r = dmoc(&["fish", "strike", torques_only.arg(), "--mode", "full"]);
+    assert_eq!(r.code, 0, "{}", r.describe());
 }
 
 #[test]

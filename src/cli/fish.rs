@@ -6,6 +6,7 @@ use dmoc::multistart::MAX_STARTS;
 use dmoc::plot::{Chart, Series, write_svg};
 use dmoc::problems::fish::body::Body;
 use dmoc::problems::fish::instance::{self, Actuation, FishInstance};
+use dmoc::problems::fish::reachability;
 use dmoc::problems::fish::solve::{self, Starts, StrikeResult, TrajectoryGuess};
 use dmoc::sqp::{Settings, Status};
 use dmoc::transcription::{Guess, MAX_NODES};
@@ -130,6 +131,17 @@ pub fn load(path: Option<&Path>) -> Result<FishInstance, CliError> {
     }
 }
 
+/// Rejects boundary data no trajectory can meet (`fish::reachability`),
+/// naming the instance.
+pub fn check_reachable(inst: &FishInstance, path: Option<&Path>) -> Result<(), CliError> {
+    reachability::check(inst).map_err(|why| {
+        let origin = path.map_or("the reference instance".to_string(), |p| {
+            p.display().to_string()
+        });
+        CliError(format!("{origin}: the strike is impossible: {why}"))
+    })
+}
+
 fn body(l: &[f64], json: bool) -> Result<i32, CliError> {
     let [a, b, c] = l else {
         return Err(CliError(format!(
@@ -166,6 +178,7 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
             Mode::Eua => Actuation::EUA,
         });
     }
+    check_reachable(&inst, a.instance.as_deref())?;
     let starts = match (a.guess.as_deref(), a.multistart) {
         (None, k) => {
             let k = k.unwrap_or_else(|| solve::default_starts(&inst));

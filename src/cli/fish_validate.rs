@@ -16,7 +16,7 @@ use dmoc::sqp::{Settings, Status};
 use dmoc::transcription::MAX_NODES;
 
 use super::common::{CliError, write_file};
-use super::fish::{ValidateArgs, load};
+use super::fish::{ValidateArgs, check_reachable, load};
 
 struct Row {
     n: usize,
@@ -47,6 +47,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             "--nodes: at most {MAX_NODES} nodes, got {n}"
         )));
     }
+    check_reachable(&inst, a.instance.as_deref())?;
     let settings = Settings::default();
     let reference = solve::solve(
         &inst,

@@ -1465,20 +1465,19 @@ fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
 }
 
 /// The reference body and start with a torque-only mask and the end `end_q`.
-fn torques_only(end_q: &str) -> FishInstance {
-    let text = REFERENCE_INSTANCE
-        .replace("q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]", end_q)
-        .replace(
-            "mode = \"full\"",
-            "mask = [false, false, false, true, true, true]",
-        );
-    instance::parse(&text, "torques only").unwrap()
+fn torques_only(end_q: [f64; 6]) -> FishInstance {
+    let mut inst = reference().with_actuation(Actuation {
+        name: "mask",
+        mask: [false, false, false, true, true, true],
+    });
+    inst.spec.end_q = end_q.map(Some).to_vec();
+    inst
 }
 
 #[test]
 fn without_a_body_force_the_linear_momentum_is_conserved_and_a_target_behind_is_an_error() {
     // A target ahead: reachable by turning alone.
-    let inst = torques_only("q = [5.0, 0.5, -0.5, 0.3, 0.1, 0.4]");
+    let inst = torques_only([5.0, 0.5, -0.5, 0.3, 0.1, 0.4]);
     let r = solve_from(&inst, Starts::Single(Guess::Linear));
     assert_meets_spec(&inst, &r);
     let b = &inst.body;
@@ -1518,7 +1517,7 @@ fn without_a_body_force_the_linear_momentum_is_conserved_and_a_target_behind_is_
     );
     // A target behind the fish: no trajectory reaches it, and the solve says
     // so at once instead of ending locally infeasible after every start.
-    let behind = torques_only("q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]");
+    let behind = torques_only([-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]);
     match solve::solve(&behind, &Starts::Multistart(1), &Settings::default()) {
         Err(solve::FishError::Unreachable(why)) => {
             assert!(

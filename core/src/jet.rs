@@ -173,6 +173,22 @@ fn with_constants<D: Dual, R>(x: &[f64], body: impl FnOnce(&mut [Real<D>]) -> R)
     }
 }
 
+/// [`with_constants`] with the `K` active entries `x[active[a]]` replaced
+/// by `seed(a, active[a])`: the seeded inputs of one kernel evaluation.
+fn with_seeded<D: Dual, R, const K: usize>(
+    x: &[f64],
+    active: &[usize; K],
+    seed: impl Fn(usize, usize) -> Real<D>,
+    body: impl FnOnce(&[Real<D>]) -> R,
+) -> R {
+    with_constants(x, |xs| {
+        for (a, &i) in active.iter().enumerate() {
+            xs[i] = seed(a, i);
+        }
+        body(xs)
+    })
+}
+
 /// f(x) in plain `f64`.
 pub fn scalar_value<F: ScalarFn>(f: &F, x: &[f64]) -> f64 {
     with_constants(x, |xs| f.eval::<f64>(xs)).re()
@@ -193,16 +209,9 @@ pub fn scalar_jet<const K: usize, F: ScalarFn>(
     match order {
         Order::Value => out.value = scalar_value(f, x),
         Order::Gradient => {
-            let seed = |xs: &mut [Real<DualVec<f64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-                }
-            };
-            let y = with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs)
-            })
-            .0;
+            let seed =
+                |a: usize, i: usize| Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            let y = with_seeded(x, active, seed, |xs| f.eval(xs)).0;
             out.value = y.re;
             if let Some(g) = y.eps.0 {
                 for (a, &i) in active.iter().enumerate() {
@@ -211,16 +220,9 @@ pub fn scalar_jet<const K: usize, F: ScalarFn>(
             }
         }
         Order::Hessian => {
-            let seed = |xs: &mut [Real<Dual2Vec<f64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-                }
-            };
-            let y = with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs)
-            })
-            .0;
+            let seed =
+                |a: usize, i: usize| Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            let y = with_seeded(x, active, seed, |xs| f.eval(xs)).0;
             out.value = y.re;
             if let Some(g) = y.v1.0 {
                 for (a, &i) in active.iter().enumerate() {
@@ -254,17 +256,10 @@ pub fn scalar_jet3<const K: usize, F: ScalarFn>(
     debug_assert_eq!(out.dim(), n);
     debug_assert_eq!(w.len(), n);
     out.clear();
-    let seed = |xs: &mut [Real<Dual2Vec<Dual64, Const<K>>>]| {
-        for (a, &i) in active.iter().enumerate() {
-            xs[i] =
-                Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
-        }
+    let seed = |a: usize, i: usize| {
+        Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
     };
-    let y = with_constants(x, |xs| {
-        seed(xs);
-        f.eval(xs)
-    })
-    .0;
+    let y = with_seeded(x, active, seed, |xs| f.eval(xs)).0;
     out.value = y.re.re;
     if let Some(g) = y.v1.0 {
         for (a, &i) in active.iter().enumerate() {
@@ -306,16 +301,10 @@ pub fn vector_jet<const K: usize, F: VectorFn>(
     match order {
         Order::Value => vector_value(f, x, &mut out.value),
         Order::Gradient => {
-            let seed = |xs: &mut [Real<DualVec<f64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-                }
-            };
+            let seed =
+                |a: usize, i: usize| Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
             let mut ys = vec![Real::constant(0.0); m];
-            with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs, &mut ys)
-            });
+            with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for (r, y) in ys.into_iter().enumerate() {
                 out.value[r] = y.0.re;
                 if let Some(g) = y.0.eps.0 {
@@ -326,16 +315,10 @@ pub fn vector_jet<const K: usize, F: VectorFn>(
             }
         }
         Order::Hessian => {
-            let seed = |xs: &mut [Real<Dual2Vec<f64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-                }
-            };
+            let seed =
+                |a: usize, i: usize| Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
             let mut ys = vec![Real::constant(0.0); m];
-            with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs, &mut ys)
-            });
+            with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for (r, y) in ys.into_iter().enumerate() {
                 out.value[r] = y.0.re;
                 if let Some(g) = y.0.v1.0 {
@@ -370,17 +353,11 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
     debug_assert_eq!(out.dim(), n);
     out.clear(Order::Hessian);
     out.third.fill(0.0);
-    let seed = |xs: &mut [Real<Dual2Vec<Dual64, Const<K>>>]| {
-        for (a, &i) in active.iter().enumerate() {
-            xs[i] =
-                Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a));
-        }
+    let seed = |a: usize, i: usize| {
+        Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
     };
     let mut ys = vec![Real::constant(0.0); m];
-    with_constants(x, |xs| {
-        seed(xs);
-        f.eval(xs, &mut ys)
-    });
+    with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
     for (r, y) in ys.into_iter().enumerate() {
         out.value[r] = y.0.re.re;
         if let Some(g) = y.0.v1.0 {
@@ -515,19 +492,11 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
     );
     match (order, w) {
         (_, Some(w)) => {
-            let seed = |xs: &mut [Real<Dual2Vec<Dual64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(
-                        Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i]))
-                            .derivative(a),
-                    );
-                }
+            let seed = |a: usize, i: usize| {
+                Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
             };
             let mut ys = [Real::constant(0.0); M];
-            with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs, &mut ys)
-            });
+            with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re.re;
@@ -557,16 +526,10 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
             }
         }
         (Order::Gradient, None) => {
-            let seed = |xs: &mut [Real<DualVec<f64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-                }
-            };
+            let seed =
+                |a: usize, i: usize| Real(DualVec::<f64, Const<K>>::from_re(x[i]).derivative(a));
             let mut ys = [Real::constant(0.0); M];
-            with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs, &mut ys)
-            });
+            with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re;
@@ -584,16 +547,10 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
             }
         }
         (Order::Hessian, None) => {
-            let seed = |xs: &mut [Real<Dual2Vec<f64, Const<K>>>]| {
-                for (a, &i) in active.iter().enumerate() {
-                    xs[i] = Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
-                }
-            };
+            let seed =
+                |a: usize, i: usize| Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
             let mut ys = [Real::constant(0.0); M];
-            with_constants(x, |xs| {
-                seed(xs);
-                f.eval(xs, &mut ys)
-            });
+            with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re;

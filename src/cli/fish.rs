@@ -56,13 +56,14 @@ pub struct StrikeArgs {
     /// Initial guess: `linear`, `quadratic`, or a result JSON file to start from (resampled to N).
     #[arg(long)]
     guess: Option<String>,
-    /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated; 12 underactuated; 17 without a surge force at fixed duration and for a head-only terminal; plus 8 pitch-over turns, fully actuated or without a surge force, when the heading turns by 0.9 rad or more; 1 with --guess).
+    /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated; 12 underactuated; 27 without a surge force at a fixed duration; 17 for a head-only terminal; plus 8 pitch-over turns, fully actuated or without a surge force, when the heading turns by 0.9 rad or more; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
     /// Perturbed starts per round of basin hopping after the multistart:
     /// smooth bumps around the best optimum so far, solved, the centre moved
     /// to a cheaper one; rounds until two in a row find nothing cheaper, at
-    /// most 6 (default 8; 0: no hopping; a single --guess never hops).
+    /// most 6 (default 8; 16 without a surge force at a fixed duration and for
+    /// a head-only terminal; 0: no hopping; a single --guess never hops).
     #[arg(long)]
     hops: Option<usize>,
     /// Run the multistart on the instance's own nodes even above 40 (by

@@ -591,17 +591,34 @@ fn terminal_orientation_starts(
 /// spread's optima were costlier on the whole and the hops slower.
 pub const HOP_AMPLITUDE: f64 = 0.2;
 
+/// Hops per round without a surge force at a fixed duration and with a
+/// head-only terminal (eight, [`Hopping::around`]'s default, otherwise).
+///
+/// Measured with `--hops 8` (the default before), 12 and 16 (BENCHMARKS.md,
+/// "Sixteen hops a round for the rugged kinds"): on 20 `eua` strikes (the
+/// wide spread's 18 and two new ones) 16 found cheaper optima on 6, by
+/// 2.3–18.8 %, and a costlier one on 1, by 0.5 %, for 49.0 → 57.9 s of wall
+/// time; on the paper spread's 8 `eua` strikes nothing changed (9.4 →
+/// 10.6 s); on 66 head-only strikes cheaper optima on 2 (by 1.4 % and
+/// 3.8 %), none costlier, for 76.4 → 99.0 s. Twelve left as many misses.
+pub const WIDE_HOPS: usize = 16;
+
 /// The default basin hopping of a fish multistart ([`basin_hopping`]):
-/// [`Hopping::around`] with [`HOP_AMPLITUDE`] times [`RANDOM_AMPLITUDES`].
+/// [`Hopping::around`] with [`HOP_AMPLITUDE`] times [`RANDOM_AMPLITUDES`],
+/// [`WIDE_HOPS`] a round for the rugged kinds.
 pub fn hopping(inst: &FishInstance) -> Hopping {
     let l1 = inst.body.semi_axes[0];
-    Hopping::around(
+    let mut h = Hopping::around(
         RANDOM_AMPLITUDES
             .iter()
             .map(|a| HOP_AMPLITUDE * a)
             .collect(),
         vec![l1, l1, l1, 1.0, 1.0, 1.0],
-    )
+    );
+    if surgeless(inst) || inst.variant == Variant::HeadOnly {
+        h.hops = WIDE_HOPS;
+    }
+    h
 }
 
 /// Solves a fish instance from the given starts; a multistart (also the
@@ -866,5 +883,50 @@ fn record(
         hop_rounds: Vec::new(),
         hops: 0,
         best,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fish::instance::{REFERENCE_INSTANCE, parse};
+
+    #[test]
+    fn the_rugged_kinds_hop_sixteen_times_a_round_the_others_eight() {
+        let full = parse(REFERENCE_INSTANCE, "reference").unwrap();
+        let head_only = parse(
+            &REFERENCE_INSTANCE.replace(
+                "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]",
+                "nose = [1.1, 1.8, 1.2]",
+            ),
+            "head-only",
+        )
+        .unwrap();
+        let free = parse(
+            &REFERENCE_INSTANCE.replace(
+                "nodes = 40 ",
+                "nodes = 40\nfree = true\ntime_weight = 1e5\nduration_bounds = [0.2, 1.5] ",
+            ),
+            "time-free",
+        )
+        .unwrap();
+        assert_eq!(free.variant, Variant::TimeFree);
+        let cases = [
+            (&full, 8),
+            (&full.with_actuation(Actuation::RUA), 8),
+            (&full.with_actuation(Actuation::EUA), WIDE_HOPS),
+            (&head_only, WIDE_HOPS),
+            // Time-free keeps eight, also without a surge force.
+            (&free.with_actuation(Actuation::EUA), 8),
+        ];
+        for (inst, hops) in cases {
+            assert_eq!(
+                hopping(inst).hops,
+                hops,
+                "{:?} {:?}",
+                inst.variant,
+                inst.actuation
+            );
+        }
     }
 }

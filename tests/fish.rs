@@ -886,19 +886,24 @@ fn continuation_in_n_reaches_the_optimum_of_the_fine_multistart() {
     );
     // Only refinements of coarse optima ran on the fine grid, distinct ones.
     assert!(continued.starts.len() <= solve::REFINED_OPTIMA);
-    assert!(
-        continued
-            .starts
-            .iter()
-            .all(|s| s.name.ends_with(&format!("(N = {})", solve::COARSE_NODES))),
-        "{:?}",
-        continued.starts
-    );
+    assert_only_refinements(&continued);
     // The refinement stays on its branch: a few iterations from the coarse optimum.
     assert!(
         continued.best.iterations <= 10,
         "{}",
         continued.best.iterations
+    );
+}
+
+/// Asserts that every run of a continuation refined a coarse optimum (none
+/// is a start of a multistart on the fine grid).
+fn assert_only_refinements(r: &StrikeResult) {
+    assert!(
+        r.starts
+            .iter()
+            .all(|s| s.name.ends_with(&format!("(N = {})", solve::COARSE_NODES))),
+        "{:?}",
+        r.starts
     );
 }
 
@@ -938,14 +943,7 @@ fn when_the_cheapest_coarse_optima_are_grid_artefacts_a_resolved_one_is_refined_
     // Refinements only (no multistart fell back to the fine grid): the three
     // cheapest coarse branches and one more, resolved.
     assert_eq!(continued.starts.len(), solve::REFINED_OPTIMA + 1);
-    assert!(
-        continued
-            .starts
-            .iter()
-            .all(|s| s.name.ends_with(&format!("(N = {})", solve::COARSE_NODES))),
-        "{:?}",
-        continued.starts
-    );
+    assert_only_refinements(&continued);
     assert!(
         continued
             .warnings

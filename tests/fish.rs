@@ -1526,3 +1526,63 @@ fn without_a_body_force_the_linear_momentum_is_conserved_and_a_target_behind_is_
         other => panic!("expected the strike to be impossible, got {other:?}"),
     }
 }
+
+/// A time-free strike (seed 9202 of `spec_check.py --sweep --spread wide`)
+/// whose straight-line solve first meets the tolerances with a constraint
+/// violation of about 2e-9.
+const POLISHED_TIME_FREE: &str = r#"
+[body]
+semi_axes = [4.043625828425399, 0.4552138394609724, 0.9139148235101567]
+[time]
+duration = 0.5281421260441517
+nodes = 40
+free = true
+time_weight = 100000.0
+duration_bounds = [0.2, 1.5]
+[start]
+q = [0, 0, 0, 0.040087172624828304, -0.2909148794978115, -0.15263046256237217]
+qdot = [5.375474942929441, 1.1213739887591219, 1.045862259710919, 0.3781526769488267, 0, 0.4864064603192353]
+[end]
+q = [-3.784919611199166, 3.1924916133121233, 1.1151570717420953, -0.801893281292909, 0.13677731046176034, -0.8927172979871996]
+"#;
+
+#[test]
+fn a_converged_solve_polishes_its_constraint_violation() {
+    let inst = instance::parse(POLISHED_TIME_FREE, "polished").unwrap();
+    let run = |settings: &Settings| {
+        let r = solve::solve(&inst, &Starts::Single(Guess::Linear), settings).unwrap();
+        assert_eq!(r.best.status, Status::Optimal, "{}", r.best.message);
+        r
+    };
+    let defaults = Settings::default();
+    let unpolished = run(&Settings {
+        polish_tol: defaults.constraint_tol,
+        ..defaults.clone()
+    });
+    let polished = run(&defaults);
+    eprintln!(
+        "unpolished: violation {:.2e} after {} iterations; polished: {:.2e} after {}",
+        unpolished.best.primal_infeasibility,
+        unpolished.best.iterations,
+        polished.best.primal_infeasibility,
+        polished.best.iterations
+    );
+    // The case is one for polishing, and polishing brings the violation down
+    // in at most POLISH_ITERATIONS more iterations, on the same optimum.
+    assert!(unpolished.best.primal_infeasibility > defaults.polish_tol);
+    assert!(polished.best.primal_infeasibility <= defaults.polish_tol);
+    assert!(polished.best.iterations <= unpolished.best.iterations + dmoc::sqp::POLISH_ITERATIONS);
+    assert!(
+        (polished.best.objective - unpolished.best.objective).abs()
+            <= 1e-9 * unpolished.best.objective
+    );
+    assert!(assert_meets_spec(&inst, &polished) <= defaults.polish_tol);
+    // Polishing cut short (here by the iteration limit) returns the converged point.
+    let cut = run(&Settings {
+        max_iterations: unpolished.best.iterations,
+        ..defaults.clone()
+    });
+    assert_eq!(cut.best.iterations, unpolished.best.iterations);
+    assert_eq!(cut.best.q, unpolished.best.q);
+    assert_eq!(cut.best.message, unpolished.best.message);
+}

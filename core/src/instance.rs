@@ -28,6 +28,8 @@
 //!
 //! [solver]                      # see `sqp::Settings`
 //! # tol = 1e-8
+//! # constraint_tol = 1e-8
+//! # polish_tol = 1e-10
 //! # max_iterations = 500
 //! # max_seconds = 60.0
 //! # verbose = false
@@ -504,6 +506,7 @@ fn parse_settings(cx: &Fields, t: &Table) -> Result<Settings, InstanceError> {
         &[
             "tol",
             "constraint_tol",
+            "polish_tol",
             "max_iterations",
             "max_seconds",
             "verbose",
@@ -522,6 +525,9 @@ fn parse_settings(cx: &Fields, t: &Table) -> Result<Settings, InstanceError> {
     }
     if let Some(v) = t.get("constraint_tol") {
         s.constraint_tol = positive("[solver] constraint_tol", v)?;
+    }
+    if let Some(v) = t.get("polish_tol") {
+        s.polish_tol = positive("[solver] polish_tol", v)?;
     }
     if let Some(v) = t.get("max_seconds") {
         s.max_seconds = positive("[solver] max_seconds", v)?;
@@ -594,6 +600,7 @@ mod tests {
         kind = "quadratic"
         [solver]
         max_iterations = 50
+        polish_tol = 1e-8
     "#;
 
     #[test]
@@ -610,6 +617,7 @@ mod tests {
         assert_eq!(i.spec.fixed_controls, vec![Some(0.0)]);
         assert_eq!(i.guess, Guess::Quadratic);
         assert_eq!(i.settings.max_iterations, 50);
+        assert_eq!(i.settings.polish_tol, 1e-8);
     }
 
     fn error_of(text: &str) -> String {

@@ -41,5 +41,5 @@ pub mod step;
 pub mod supernodal;
 
 pub use settings::Settings;
-pub use solver::{Solver, Start, solve};
+pub use solver::{POLISH_ITERATIONS, Solver, Start, solve};
 pub use status::{IterationRecord, SolveResult, SqpError, Status, StepKind};

@@ -9,6 +9,13 @@ pub struct Settings {
     pub tol: f64,
     /// Tolerance on the unscaled constraint violation `‖c − proj(c)‖∞`. Default `1e-8`.
     pub constraint_tol: f64,
+    /// Constraint violation that a converged solve polishes down to: once the
+    /// tolerances above hold with a larger unscaled violation, at most
+    /// [`POLISH_ITERATIONS`](super::POLISH_ITERATIONS) more iterations
+    /// are taken (Newton steps converge quadratically there), and the converged
+    /// point is kept if they leave the tolerances. `constraint_tol` or more
+    /// switches polishing off. Default `1e-10`.
+    pub polish_tol: f64,
     /// Tolerance on the unscaled dual infeasibility `‖∇f + Jᵀλ + z‖∞`. Default `1e-4`.
     pub dual_tol: f64,
     /// Iteration limit. Default 500.
@@ -45,6 +52,7 @@ impl Default for Settings {
         Settings {
             tol: 1e-8,
             constraint_tol: 1e-8,
+            polish_tol: 1e-10,
             dual_tol: 1e-4,
             max_iterations: 500,
             max_seconds: f64::INFINITY,

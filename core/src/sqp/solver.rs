@@ -380,6 +380,7 @@ impl Solver {
                 }
             };
         }
+        let mut polishing: Option<Converged> = None;
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -387,10 +388,24 @@ impl Solver {
                 && meas.primal_unscaled <= settings.constraint_tol
                 && meas.dual_unscaled <= settings.dual_tol;
             if converged {
-                break (
-                    Status::Optimal,
-                    "the scaled KKT conditions hold".to_string(),
-                );
+                let polished = polishing
+                    .as_ref()
+                    .is_some_and(|c| iteration - c.iteration >= POLISH_ITERATIONS);
+                if meas.primal_unscaled <= settings.polish_tol || polished {
+                    break (Status::Optimal, CONVERGED.to_string());
+                }
+                if polishing.is_none() {
+                    polishing = Some(Converged {
+                        pt: pt.clone(),
+                        lambda: lambda.clone(),
+                        z: z.clone(),
+                        iteration,
+                        log_len: log.len(),
+                    });
+                }
+            } else if polishing.is_some() {
+                // Polishing left the tolerances: back to the converged point below.
+                break (Status::NumericalError, String::new());
             }
             if iteration >= settings.max_iterations {
                 break (
@@ -606,6 +621,15 @@ impl Solver {
                 );
             }
         };
+        // Polishing that did not end at a converged point returns to the one it started from.
+        let (status, message) = match polishing {
+            Some(c) if status != Status::Optimal => {
+                (pt, lambda, z, iteration) = (c.pt, c.lambda, c.z, c.iteration);
+                log.truncate(c.log_len);
+                (Status::Optimal, CONVERGED.to_string())
+            }
+            _ => (status, message),
+        };
         let meas = measure(&model, &pt, &lambda, &z);
         if settings.verbose {
             eprintln!("{}", super::log::line(log.last().expect("final line")));
@@ -641,6 +665,23 @@ impl Solver {
         });
         Ok(result)
     }
+}
+
+/// The most iterations a converged solve takes to bring its constraint
+/// violation below [`Settings::polish_tol`].
+pub const POLISH_ITERATIONS: usize = 2;
+
+/// The message of an optimal solve.
+const CONVERGED: &str = "the scaled KKT conditions hold";
+
+/// A converged iterate, kept while the iterations after it polish the
+/// constraint violation, to return to if they leave the tolerances.
+struct Converged {
+    pt: Point,
+    lambda: Vec<f64>,
+    z: Vec<f64>,
+    iteration: usize,
+    log_len: usize,
 }
 
 /// A log line with nothing measured yet.

@@ -12,6 +12,7 @@ Writes a CSV next to the table.
 
     cargo build --release
     problems/benches/robustness.py --seed 1 --count 4 --out robustness.csv
+    problems/benches/robustness.py --seed 2 --count 1 --args "--nodes 80"
 
 Instances are drawn inside the paper's ranges: semi-axes L1 in [3.5, 5],
 L2 in [0.3, 0.5], L3 in [0.7, 1] cm; cruising at 6-12 cm/s with small start
@@ -104,6 +105,8 @@ def main():
                     help="starts of the wide multistart (12 shaped, the rest random)")
     ap.add_argument("--spread", choices=["paper", "wide"], default="paper",
                     help="the instances' distribution (see above)")
+    ap.add_argument("--args", default="",
+                    help="more arguments for both solves, e.g. \"--nodes 80\"")
     ap.add_argument("--out", default="robustness.csv")
     a = ap.parse_args()
     kinds = a.kinds.split(",")
@@ -123,8 +126,9 @@ def main():
                 path = os.path.join(tmp, f"{a.seed}_{i}_{kind}.toml")
                 with open(path, "w") as f:
                     f.write(text)
-                d = solve(a.binary, path, [])
-                t = solve(a.binary, path, ["--multistart", str(a.wide)])
+                extra = a.args.split()
+                d = solve(a.binary, path, extra)
+                t = solve(a.binary, path, extra + ["--multistart", str(a.wide)])
                 flag = ""
                 if d[0] != "optimal":
                     flag = "NOT-OPTIMAL"

@@ -297,6 +297,10 @@ def sweep(args):
     draw = robustness.wide_instance if args.spread == "wide" else robustness.instance
     rng = random.Random(args.seed)
     extra = args.extra.split() if args.extra else []
+    # The check needs the --nodes and --mode the strikes are solved with.
+    given = dict(zip(extra, extra[1:]))
+    nodes = int(given["--nodes"]) if "--nodes" in given else None
+    mode = given.get("--mode")
     tmp = tempfile.mkdtemp(prefix="dmoc_spec_check_")
     worst = {}
     failed, solved, not_optimal = [], 0, []
@@ -317,7 +321,7 @@ def sweep(args):
                 print(f"{name:<14} error: {msg[:90]}")
                 not_optimal.append(name)
                 continue
-            res, bad, c = check_files(path, out, None, None, args.tol, verbose=False)
+            res, bad, c = check_files(path, out, nodes, mode, args.tol, verbose=False)
             status = res["status"]
             if status != "optimal":
                 not_optimal.append(name)

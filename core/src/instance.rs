@@ -130,6 +130,22 @@ impl Fields<'_> {
         Ok(())
     }
 
+    /// Errs on a top-level entry of `root` that is not one of the `allowed`
+    /// sections (an unknown table, or a key written outside every section).
+    pub fn only_sections(&self, root: &Table, allowed: &[&str]) -> Result<(), InstanceError> {
+        for (k, v) in root {
+            if !allowed.contains(&k.as_str()) {
+                let what = if v.is_table() {
+                    "unknown section"
+                } else {
+                    "a key outside every section"
+                };
+                return self.err(k, format!("{what}; sections are: {}", allowed.join(", ")));
+            }
+        }
+        Ok(())
+    }
+
     /// A vector by name (`{ theta = 1.0 }`) or in order (`[1.0]`), entries optional.
     fn named_vector(
         &self,
@@ -346,20 +362,12 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
         Ok(t) => t,
         Err(e) => return cx.err("TOML", e.to_string().trim().to_string()),
     };
-    cx.only(
-        "",
+    cx.only_sections(
         &root,
         &[
             "params", "time", "start", "end", "controls", "guess", "solver",
         ],
-    )
-    .map_err(|mut e| {
-        e.key = e.key.trim_start_matches("[] ").to_string();
-        e.message =
-            "unknown section; sections are: params, time, start, end, controls, guess, solver"
-                .into();
-        e
-    })?;
+    )?;
     let empty = Table::new();
     let section = |name: &str| -> Result<&Table, InstanceError> {
         match root.get(name) {
@@ -654,6 +662,10 @@ mod tests {
                 "[solver] tol: must be positive",
             ),
             (format!("{base}[bodies]\nx = 1"), "bodies: unknown section"),
+            (
+                format!("nodes = 3\n{base}"),
+                "nodes: a key outside every section",
+            ),
             (format!("{base}[guess]\nkind = \"cubic\""), "[guess] kind"),
             (
                 "[time]\nduration = 0\nnodes = 10".to_string(),

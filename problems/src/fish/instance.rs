@@ -175,14 +175,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
         Ok(t) => t,
         Err(e) => return cx.err("TOML", e.to_string().trim().to_string()),
     };
-    for k in root.keys() {
-        if !["body", "time", "start", "end", "actuation"].contains(&k.as_str()) {
-            return cx.err(
-                k,
-                "unknown section; sections are: body, time, start, end, actuation",
-            );
-        }
-    }
+    cx.only_sections(&root, &["body", "time", "start", "end", "actuation"])?;
     // [body]
     let body_t = table(&cx, &root, "body", true)?.expect("required");
     cx.only("body", body_t, &["semi_axes"])?;
@@ -482,6 +475,10 @@ mod tests {
             (
                 with("[actuation]", "[actuations]"),
                 "actuations: unknown section",
+            ),
+            (
+                format!("nodes = 40\n{REFERENCE_INSTANCE}"),
+                "nodes: a key outside every section",
             ),
             (
                 with(

@@ -261,13 +261,14 @@ def check(inst, res, nodes=None, mode=None):
     return c, notes
 
 
-TOLERANCES = {"(relative)": 1e-10}
+RELATIVE_TOL = 1e-10  # for the groups marked "(relative)": body parameters, cost, objective
 
 
 def failures(c, tol):
+    """The groups beyond their tolerance: (group, violation, limit)."""
     bad = []
     for g, v in c.groups.items():
-        limit = TOLERANCES["(relative)"] if g.endswith("(relative)") else tol
+        limit = RELATIVE_TOL if g.endswith("(relative)") else tol
         if not v <= limit:
             bad.append((g, v, limit))
     return bad

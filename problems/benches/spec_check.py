@@ -297,7 +297,7 @@ def sweep(args):
 
     draw = robustness.wide_instance if args.spread == "wide" else robustness.instance
     rng = random.Random(args.seed)
-    extra = args.extra.split() if args.extra else []
+    extra = args.args.split()
     # The check needs the --nodes and --mode the strikes are solved with.
     given = dict(zip(extra, extra[1:]))
     nodes = int(given["--nodes"]) if "--nodes" in given else None
@@ -359,7 +359,8 @@ def main():
     ap.add_argument("--count", type=int, default=1, help="instances of every kind (sweep)")
     ap.add_argument("--spread", choices=["paper", "wide"], default="paper")
     ap.add_argument("--binary", default="target/release/dmoc")
-    ap.add_argument("--extra", default="", help="extra arguments for dmoc fish strike (sweep)")
+    ap.add_argument("--args", default="",
+                    help="more arguments for dmoc fish strike (sweep), as robustness.py --args")
     a = ap.parse_args()
     if a.sweep:
         return sweep(a)

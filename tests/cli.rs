@@ -604,6 +604,64 @@ fn bad_command_lines_exit_2_with_a_message() {
     assert_eq!(r.code, 0, "{}", r.describe());
 }
 
+/// The number after `label ` in `line`, or a panic naming what is missing.
+fn order_after(line: &str, label: &str) -> f64 {
+    let rest = line
+        .split(&format!("{label} "))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no `{label}` in {line:?}"));
+    let number: String = rest
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-')
+        .collect();
+    number
+        .parse()
+        .unwrap_or_else(|_| panic!("`{label}` is not followed by a number in {line:?}"))
+}
+
+#[test]
+fn fish_validate_shows_second_order_convergence_on_the_finest_grids() {
+    // Spec §6: positions, angles, interior controls and the cost converge
+    // like h², the controls at the two end nodes at least like h. The fit
+    // over every grid also weighs the pre-asymptotic N = 5 and 10; the
+    // finest grids show the rates themselves.
+    let csv = TempFile::new("validation.csv");
+    let svg = TempFile::new("validation.svg");
+    let r = dmoc(&["fish", "validate", "--csv", csv.arg(), "--plot", svg.arg()]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let line = r
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("order on the finest grids:"))
+        .unwrap_or_else(|| panic!("no finest-grid orders: {}", r.describe()));
+    for label in [
+        "forward position",
+        "forward angle",
+        "forward attitude",
+        "inverse interior",
+    ] {
+        let o = order_after(line, label);
+        assert!((1.9..2.1).contains(&o), "{label}: order {o} in {line:?}");
+    }
+    let ends = order_after(line, "inverse ends");
+    assert!(
+        (0.9..2.1).contains(&ends),
+        "inverse ends: order {ends} in {line:?}"
+    );
+    let cost = order_after(line, "cost (three finest)");
+    assert!((1.8..2.2).contains(&cost), "cost: order {cost} in {line:?}");
+    let table = std::fs::read_to_string(&csv.0).expect("the CSV is written");
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 5, "{table}");
+    assert!(rows.iter().all(|r| r.contains(",optimal,")), "{table}");
+    let plot = std::fs::read_to_string(&svg.0).expect("the SVG is written");
+    assert!(
+        plot.starts_with("<svg") || plot.starts_with("<?xml"),
+        "{}",
+        &plot[..80.min(plot.len())]
+    );
+}
+
 #[test]
 fn malformed_instance_files_exit_2_naming_the_file_and_the_key() {
     let good = "[params]\ntau_max = 3.0\n[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\

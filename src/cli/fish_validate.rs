@@ -1,5 +1,6 @@
 //! `dmoc fish validate`: the discretization checks of spec §6 (paper §2.2.2)
-//! across a sequence of node counts, with the fitted orders of convergence.
+//! across a sequence of node counts, with the observed orders of convergence
+//! (fitted over every grid, and on the finest grids alone).
 //!
 //! The instance is solved once at its own N (default multistart) and every
 //! other N starts from that optimum resampled — continuation in N keeps all
@@ -10,7 +11,8 @@ use std::fmt::Write as _;
 use dmoc::plot::{Axis, Chart, Series, write_svg};
 use dmoc::problems::fish::solve::{self, Starts, TrajectoryGuess};
 use dmoc::problems::fish::validation::{
-    Kirchhoff, fitted_order, forward_discrepancy, inverse_discrepancy,
+    Kirchhoff, finest_order, fitted_order, forward_discrepancy, inverse_discrepancy,
+    three_grid_order,
 };
 use dmoc::sqp::{Settings, Status};
 use dmoc::transcription::MAX_NODES;
@@ -26,6 +28,7 @@ struct Row {
     iterations: usize,
     position: f64,
     angle: f64,
+    orientation: f64,
     interior: f64,
     ends: f64,
 }
@@ -83,15 +86,16 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             iterations: b.iterations,
             position: fwd.max_position,
             angle: fwd.max_angle,
+            orientation: fwd.max_orientation,
             interior: inv.interior,
             ends: inv.ends,
         });
     }
     let mut csv = String::from(
-        "N,h,status,cost,iterations,forward_position_cm,forward_angle_rad,inverse_interior,inverse_ends\n",
+        "N,h,status,cost,iterations,forward_position_cm,forward_angle_rad,inverse_interior,inverse_ends,forward_orientation_rad\n",
     );
     say!(
-        "{:>4} {:>10} {:>9} {:>14} {:>5} {:>12} {:>12} {:>12} {:>12}",
+        "{:>4} {:>10} {:>9} {:>14} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12}",
         "N",
         "h (s)",
         "status",
@@ -99,12 +103,13 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         "iter",
         "fwd pos (cm)",
         "fwd ang",
+        "fwd attitude",
         "inv interior",
         "inv ends"
     );
     for r in &rows {
         say!(
-            "{:>4} {:>10.6} {:>9} {:>14.6} {:>5} {:>12.3e} {:>12.3e} {:>12.3e} {:>12.3e}",
+            "{:>4} {:>10.6} {:>9} {:>14.6} {:>5} {:>12.3e} {:>12.3e} {:>12.3e} {:>12.3e} {:>12.3e}",
             r.n,
             r.h,
             if r.status == Status::Optimal {
@@ -116,13 +121,23 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             r.iterations,
             r.position,
             r.angle,
+            r.orientation,
             r.interior,
             r.ends
         );
         writeln!(
             csv,
-            "{},{:.17e},{},{:.17e},{},{:.17e},{:.17e},{:.17e},{:.17e}",
-            r.n, r.h, r.status, r.cost, r.iterations, r.position, r.angle, r.interior, r.ends
+            "{},{:.17e},{},{:.17e},{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}",
+            r.n,
+            r.h,
+            r.status,
+            r.cost,
+            r.iterations,
+            r.position,
+            r.angle,
+            r.interior,
+            r.ends,
+            r.orientation
         )
         .expect("string");
     }
@@ -139,18 +154,25 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         .filter(|r| r.cost != finest)
         .map(|r| (r.h, (r.cost - finest).abs()))
         .unzip();
-    let order = |hs: &[f64], e: &[f64]| {
-        fitted_order(hs, e)
-            .map(|o| format!("{o:.2}"))
-            .unwrap_or("—".into())
-    };
+    let shown = |o: Option<f64>| o.map(|o| format!("{o:.2}")).unwrap_or("—".into());
+    let order = |hs: &[f64], e: &[f64]| shown(fitted_order(hs, e));
     say!(
-        "fitted order in h: forward position {}, forward angle {}, inverse interior {}, inverse ends {}, cost (vs finest) {}",
+        "fitted order in h: forward position {}, forward angle {}, forward attitude {}, inverse interior {}, inverse ends {}, cost (vs finest) {}",
         order(&h, &col(&|r| r.position)),
         order(&h, &col(&|r| r.angle)),
+        order(&h, &col(&|r| r.orientation)),
         order(&h, &col(&|r| r.interior)),
         order(&h, &col(&|r| r.ends)),
         order(&hc, &cost_err),
+    );
+    say!(
+        "order on the finest grids: forward position {}, forward angle {}, forward attitude {}, inverse interior {}, inverse ends {}, cost (three finest) {}",
+        shown(finest_order(&h, &col(&|r| r.position))),
+        shown(finest_order(&h, &col(&|r| r.angle))),
+        shown(finest_order(&h, &col(&|r| r.orientation))),
+        shown(finest_order(&h, &col(&|r| r.interior))),
+        shown(finest_order(&h, &col(&|r| r.ends))),
+        shown(three_grid_order(&h, &col(&|r| r.cost))),
     );
     write_file(&a.csv, &csv)?;
     let series = |name: &str, x: &[f64], y: Vec<f64>| Series {
@@ -167,7 +189,8 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             y_axis: Axis::Log,
             series: vec![
                 series("position (cm)", &h, col(&|r| r.position)),
-                series("angle (rad)", &h, col(&|r| r.angle)),
+                series("Euler angles (rad)", &h, col(&|r| r.angle)),
+                series("attitude (rad)", &h, col(&|r| r.orientation)),
             ],
         },
         Chart {

@@ -15,7 +15,8 @@
 //!   with the optimal `u_n`, separately at interior and end nodes.
 //!
 //! [`fitted_order`] turns a convergence study (errors at several `h`) into an
-//! observed order. Everything here is plain `f64`, with its own `R`, `W` and
+//! observed order over all grids, [`finest_order`] over the two finest, and
+//! [`three_grid_order`] for a quantity without an exact value (the cost). Everything here is plain `f64`, with its own `R`, `W` and
 //! Kirchhoff right-hand side [`kirchhoff_rhs`], written independently of
 //! dmoc's automatic-differentiation code and of the problem file, so that it
 //! checks them rather than repeats them. Not here: running the optimizer, the
@@ -149,6 +150,19 @@ pub(crate) fn rotation(eta: [f64; 3]) -> Matrix3<f64> {
     rx * ry * rz
 }
 
+/// The angle of the rotation `R(a)ᵀ R(b)` between two attitudes, in `[0, π]`:
+/// `atan2(|axial part|, (tr − 1)/2)`, accurate for small and large angles alike.
+pub fn attitude_angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let m = rotation(a).transpose() * rotation(b);
+    let cos = 0.5 * (m.trace() - 1.0);
+    let axial = Vector3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    );
+    (0.5 * axial.norm()).atan2(cos)
+}
+
 /// `W(θ, ψ)` of (A2), spec §2: `ω = W η̇`.
 fn w_matrix(theta: f64, psi: f64) -> Matrix3<f64> {
     let (st, ct) = theta.sin_cos();
@@ -214,6 +228,11 @@ pub struct ForwardDiscrepancy {
     pub max_position: f64,
     /// `max_n max_{φ,θ,ψ} |η_n^RK − η_n^opt|`, angles compared as coordinates (no wrapping), rad.
     pub max_angle: f64,
+    /// `max_n ∠(R_n^RK, R_n^opt)`, the angle of the rotation `R_RKᵀ R_opt` between
+    /// the two attitudes, rad. Unlike [`Self::max_angle`] it is well conditioned
+    /// near the pitch bound, where `φ` and `ψ` turn about nearly the same axis
+    /// and small changes of attitude are large changes of the Euler angles.
+    pub max_orientation: f64,
     /// The integrated `q` at the nodes, `q[0] = q_start`.
     pub q: Vec<[f64; 6]>,
 }
@@ -389,14 +408,18 @@ pub fn forward_discrepancy(
 
     let mut max_position: f64 = 0.0;
     let mut max_angle: f64 = 0.0;
+    let mut max_orientation: f64 = 0.0;
     for (a, b) in q.iter().zip(q_opt) {
         let d: [f64; 6] = std::array::from_fn(|j| a[j] - b[j]);
         max_position = max_position.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
         max_angle = d[3..].iter().fold(max_angle, |m, x| m.max(x.abs()));
+        max_orientation =
+            max_orientation.max(attitude_angle([a[3], a[4], a[5]], [b[3], b[4], b[5]]));
     }
     Ok(ForwardDiscrepancy {
         max_position,
         max_angle,
+        max_orientation,
         q,
     })
 }
@@ -547,6 +570,69 @@ pub fn fitted_order(h: &[f64], err: &[f64]) -> Option<f64> {
     let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
     let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
     (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The observed order on the two finest grids, `ln(e₁/e₂) / ln(h₁/h₂)` for the
+/// two smallest `h`: the asymptotic rate, where [`fitted_order`] also weighs
+/// the coarse, pre-asymptotic grids.
+///
+/// `None` under the conditions of [`fitted_order`].
+pub fn finest_order(h: &[f64], err: &[f64]) -> Option<f64> {
+    if h.len() != err.len() || h.len() < 2 {
+        return None;
+    }
+    let finest = finest_indices(h, 2)?;
+    let pick = |v: &[f64]| finest.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    fitted_order(&pick(h), &pick(err))
+}
+
+/// The observed order of a quantity whose exact value is unknown (the cost),
+/// from its values `c` on the three finest grids `h₁ > h₂ > h₃`: the `p` with
+/// `(c₁ − c₂)/(c₂ − c₃) = (h₁ᵖ − h₂ᵖ)/(h₂ᵖ − h₃ᵖ)`, exact when `c(h) = c* + a hᵖ`.
+///
+/// `None` without three distinct positive `h` and finite `c`, when the two
+/// differences change sign (not yet monotone convergence), or when no
+/// `p ∈ [0.1, 10]` fits.
+pub fn three_grid_order(h: &[f64], c: &[f64]) -> Option<f64> {
+    if h.len() != c.len() || h.len() < 3 || !c.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let i = finest_indices(h, 3)?;
+    // Coarsest of the three first.
+    let (h1, h2, h3) = (h[i[2]], h[i[1]], h[i[0]]);
+    let (d12, d23) = (c[i[2]] - c[i[1]], c[i[1]] - c[i[0]]);
+    if d12 == 0.0 || d23 == 0.0 || (d12 > 0.0) != (d23 > 0.0) {
+        return None;
+    }
+    let target = (d12 / d23).ln();
+    let misfit = |p: f64| ((h1.powf(p) - h2.powf(p)) / (h2.powf(p) - h3.powf(p))).ln() - target;
+    let (mut lo, mut hi) = (0.1, 10.0);
+    let (f_lo, f_hi) = (misfit(lo), misfit(hi));
+    if !(f_lo.is_finite() && f_hi.is_finite()) || (f_lo > 0.0) == (f_hi > 0.0) {
+        return None;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if (misfit(mid) > 0.0) == (f_lo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// The indices of the `k` smallest entries of `h`, smallest first; `None`
+/// unless all of `h` are positive and finite and those `k` distinct.
+fn finest_indices(h: &[f64], k: usize) -> Option<Vec<usize>> {
+    if !h.iter().all(|x| x.is_finite() && *x > 0.0) {
+        return None;
+    }
+    let mut idx: Vec<usize> = (0..h.len()).collect();
+    idx.sort_by(|&a, &b| h[a].total_cmp(&h[b]));
+    idx.truncate(k);
+    let distinct = idx.windows(2).all(|w| h[w[0]] < h[w[1]]);
+    (idx.len() == k && distinct).then_some(idx)
 }
 
 #[cfg(test)]
@@ -753,6 +839,36 @@ mod tests {
         let d = forward_discrepancy(&k, &Q_I, &QDOT_I, h, &u, &q_bad).unwrap();
         assert!((d.max_position - 1e-5).abs() < 1e-8, "{}", d.max_position);
         assert!((d.max_angle - 2e-6).abs() < 1e-8, "{}", d.max_angle);
+        assert!(
+            d.max_orientation > 1e-6 && d.max_orientation <= 2e-6 + 1e-8,
+            "{d:?}"
+        );
+    }
+
+    #[test]
+    fn validation_attitude_angle_is_the_rotation_between_attitudes() {
+        // A turn about one axis: the angle itself, whichever Euler angle carries it.
+        assert!((attitude_angle([0.1, 0.2, 0.3], [0.1, 0.2, 0.3])).abs() < 1e-15);
+        assert!((attitude_angle([0.0, 0.0, 0.0], [0.7, 0.0, 0.0]) - 0.7).abs() < 1e-14);
+        assert!((attitude_angle([0.0, 0.3, 0.0], [0.0, -0.2, 0.0]) - 0.5).abs() < 1e-14);
+        assert!(
+            (attitude_angle([0.0, 0.0, 3.0], [0.0, 0.0, -3.0])
+                - (2.0 * std::f64::consts::PI - 6.0))
+                .abs()
+                < 1e-13
+        );
+        assert!((attitude_angle([0.0, 0.0, 0.0], [1e-9, 0.0, 0.0]) - 1e-9).abs() < 1e-22);
+        // Near the pitch bound, opposite changes of roll and yaw hardly turn the
+        // body (θ = 84°: φ and ψ act about axes 6° apart), though each is 0.5 rad.
+        let bound = 84f64.to_radians();
+        let turn = attitude_angle([0.0, bound, 0.0], [0.5, bound, -0.5]);
+        assert!(turn < 0.06, "{turn}");
+        // Symmetric, and the angle of the composed rotation.
+        let (a, b) = ([0.3, -0.4, 1.1], [-0.2, 0.5, 2.0]);
+        assert!((attitude_angle(a, b) - attitude_angle(b, a)).abs() < 1e-14);
+        let m = rotation(a).transpose() * rotation(b);
+        let expected = ((m.trace() - 1.0) / 2.0).acos();
+        assert!((attitude_angle(a, b) - expected).abs() < 1e-12);
     }
 
     #[test]
@@ -930,6 +1046,49 @@ mod tests {
         assert_eq!(fitted_order(&[0.1, 0.1], &[1.0, 2.0]), None);
         assert_eq!(fitted_order(&[0.1, 0.05], &[0.0, 1.0]), None);
         assert_eq!(fitted_order(&[0.1, f64::NAN], &[1.0, 1.0]), None);
+    }
+
+    #[test]
+    fn validation_orders_on_the_finest_grids() {
+        // A pre-asymptotic coarse grid: e = h² + 50 h⁴ is far from h² at h = 0.4.
+        let h = [0.4, 0.2, 0.1, 0.05, 0.025];
+        let e: Vec<f64> = h.iter().map(|&h: &f64| h * h + 50.0 * h.powi(4)).collect();
+        let fitted = fitted_order(&h, &e).unwrap();
+        let finest = finest_order(&h, &e).unwrap();
+        let exact = (e[3] / e[4]).ln() / 2f64.ln();
+        assert!(
+            (finest - exact).abs() < 1e-12,
+            "finest pair: {finest} against {exact}"
+        );
+        assert!(
+            fitted > 2.5 && finest < 2.2,
+            "fit {fitted}, finest pair {finest}"
+        );
+        // The order of the finest pair does not depend on the order of the rows.
+        let (hr, er): (Vec<f64>, Vec<f64>) = h.iter().zip(&e).rev().map(|(a, b)| (*a, *b)).unzip();
+        assert_eq!(finest_order(&hr, &er), Some(finest));
+        assert_eq!(finest_order(&[0.1, 0.1, 0.2], &[1.0, 2.0, 3.0]), None);
+
+        // c(h) = c* + a h^p on unevenly refined grids (as h = T/(N−1) is).
+        let h = [0.158325, 0.0703667, 0.0333316, 0.0162385, 0.00801646];
+        for p in [1.0, 1.5, 2.0, 3.0] {
+            let c: Vec<f64> = h
+                .iter()
+                .map(|&h: &f64| 43700.0 + 2.0e5 * h.powf(p))
+                .collect();
+            let o = three_grid_order(&h, &c).unwrap();
+            assert!((o - p).abs() < 1e-6, "p = {p}: {o}");
+            let shuffled = [c[3], c[0], c[4], c[1], c[2]];
+            let hs = [h[3], h[0], h[4], h[1], h[2]];
+            assert!((three_grid_order(&hs, &shuffled).unwrap() - p).abs() < 1e-6);
+        }
+        // Oscillating values have no order; two grids are too few.
+        assert_eq!(three_grid_order(&[0.3, 0.2, 0.1], &[1.0, 2.0, 1.5]), None);
+        assert_eq!(three_grid_order(&[0.2, 0.1], &[1.0, 2.0]), None);
+        assert_eq!(
+            three_grid_order(&[0.3, 0.2, 0.1], &[1.0, f64::NAN, 1.5]),
+            None
+        );
     }
 
     #[test]

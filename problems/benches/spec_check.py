@@ -358,11 +358,16 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--count", type=int, default=1, help="instances of every kind (sweep)")
     ap.add_argument("--spread", choices=["paper", "wide"], default="paper")
-    ap.add_argument("--binary", default="target/release/dmoc")
+    ap.add_argument("--binary",
+                    default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                         "../../target/release/dmoc"),
+                    help="the dmoc program (sweep; default: this checkout's release build)")
     ap.add_argument("--args", default="",
                     help="more arguments for dmoc fish strike (sweep), as robustness.py --args")
     a = ap.parse_args()
     if a.sweep:
+        if not os.path.exists(a.binary):
+            ap.error(f"{a.binary} not found: run `cargo build --release` first, or give --binary")
         return sweep(a)
     if not (a.instance and a.result):
         ap.error("give INSTANCE.toml and RESULT.json, or --sweep")

@@ -604,6 +604,62 @@ fn bad_command_lines_exit_2_with_a_message() {
     assert_eq!(r.code, 0, "{}", r.describe());
 }
 
+/// Runs the program with its standard output and standard error closed
+/// before it writes a line (as `dmoc … 2>&1 | head -0` does): its exit code.
+fn dmoc_with_outputs_closed(args: &[&str]) -> i32 {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dmoc"))
+        .args(args)
+        .current_dir(std::env::temp_dir())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the dmoc program starts");
+    drop(child.stdout.take());
+    drop(child.stderr.take());
+    let status = child.wait().expect("dmoc runs");
+    status.code().expect("dmoc exited, not killed by a signal")
+}
+
+#[test]
+fn closed_outputs_lose_neither_the_files_nor_the_exit_code() {
+    // The summary is printed before the files are written, the progress
+    // lines and the iteration log while solving: a reader that went away
+    // (`| head`) must end neither the program nor the solve there.
+    let json = TempFile::new("closed.json");
+    let csv = TempFile::new("closed.csv");
+    let code = dmoc_with_outputs_closed(&[
+        "fish",
+        "strike",
+        "--multistart",
+        "1",
+        "--guess",
+        "linear",
+        "--out",
+        json.arg(),
+        "--csv",
+        csv.arg(),
+        "--verbose",
+        "--progress",
+        "always",
+    ]);
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(&json.read()).expect("the JSON is written");
+    assert_eq!(v["status"], "optimal");
+    assert!(csv.read().lines().count() > 40, "the CSV is written");
+
+    // A solve that ends at its iteration limit still exits 1.
+    let inst = TempFile::with_text(
+        "closed-limit.toml",
+        "[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\
+         [end]\nq = [3.141592653589793]\nqdot = [0.0]\n[solver]\nmax_iterations = 2\n",
+    );
+    let out = TempFile::new("closed-limit.json");
+    let code = dmoc_with_outputs_closed(&["solve", "pendulum", inst.arg(), "--out", out.arg()]);
+    assert_eq!(code, 1);
+    let v: Value = serde_json::from_str(&out.read()).expect("the JSON is written");
+    assert_eq!(v["status"], "iteration_limit");
+}
+
 /// The number after `label ` in `line`, or a panic naming what is missing.
 fn order_after(line: &str, label: &str) -> f64 {
     let rest = line

@@ -2,16 +2,24 @@
 
 use clap::{Parser, Subcommand};
 
-/// `println!` that ends the program quietly when standard output is closed
-/// (`dmoc solve … | head -1`) instead of panicking.
+/// `println!` that stops printing quietly when standard output is closed
+/// (`dmoc solve … --out r.json | head -1`) instead of panicking: the command
+/// still writes its files and ends with the exit code of its result.
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        if writeln!(std::io::stdout().lock(), $($arg)*).is_err() {
-            std::process::exit(0);
+        use std::sync::atomic::Ordering;
+        if !$crate::cli::STDOUT_CLOSED.load(Ordering::Relaxed)
+            && writeln!(std::io::stdout().lock(), $($arg)*).is_err()
+        {
+            $crate::cli::STDOUT_CLOSED.store(true, Ordering::Relaxed);
         }
     }};
 }
+
+/// Set once a write to standard output has failed (a closed pipe): [`say`] prints nothing after.
+pub(crate) static STDOUT_CLOSED: std::sync::atomic::AtomicBool =
+    std::sync::atomic::AtomicBool::new(false);
 
 mod common;
 mod fish;
@@ -77,7 +85,8 @@ pub fn run() -> i32 {
     match outcome {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("dmoc: error: {e}");
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr().lock(), "dmoc: error: {e}");
             2
         }
     }

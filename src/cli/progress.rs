@@ -7,6 +7,7 @@
 //! by the SQP itself) and the final summary.
 
 use std::io::IsTerminal;
+use std::io::Write as _;
 use std::time::Instant;
 
 /// When to print progress lines.
@@ -32,7 +33,9 @@ impl log::Log for Progress {
 
     fn log(&self, record: &log::Record) {
         if self.enabled(record.metadata()) {
-            eprintln!(
+            // A closed standard error ends the progress lines, not the solve.
+            let _ = writeln!(
+                std::io::stderr().lock(),
                 "[{:7.2} s] {}",
                 self.t0.elapsed().as_secs_f64(),
                 record.args()

@@ -6,6 +6,15 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+/// `eprintln!` that ignores a closed standard error: the iteration log is
+/// for people watching, and a reader that went away must not end a solve.
+macro_rules! log_line {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+
 use crate::nlp::{Nlp, Structure};
 
 use super::kkt::{Kkt, KktSymbolic};
@@ -218,7 +227,7 @@ impl Solver {
         let mut nu = 0.0f64;
         let mut log: Vec<IterationRecord> = Vec::new();
         if settings.verbose {
-            eprintln!("{}", super::log::header(n, m, kkt.pattern().nnz()));
+            log_line!("{}", super::log::header(n, m, kkt.pattern().nnz()));
         }
         let mut iteration = 0usize;
         let mut step_seconds = 0.0;
@@ -286,7 +295,7 @@ impl Solver {
                         last.step_norm = *step_norm;
                         last.step_length = 1.0;
                         if verbose {
-                            eprintln!("{}", super::log::line(last));
+                            log_line!("{}", super::log::line(last));
                         }
                     }
                     iteration += 1;
@@ -569,7 +578,7 @@ impl Solver {
             floor = next_floor(floor, alpha, &settings);
             kkt.set_delta_floor(floor);
             if settings.verbose {
-                eprintln!("{}", super::log::line(last));
+                log_line!("{}", super::log::line(last));
             }
             for i in 0..m {
                 lambda[i] += alpha * (step.lambda[i] - lambda[i]);
@@ -632,8 +641,8 @@ impl Solver {
         };
         let meas = measure(&model, &pt, &lambda, &z);
         if settings.verbose {
-            eprintln!("{}", super::log::line(log.last().expect("final line")));
-            eprintln!(
+            log_line!("{}", super::log::line(log.last().expect("final line")));
+            log_line!(
                 "{}",
                 super::log::footer(status, &message, iteration, t0.elapsed().as_secs_f64())
             );

@@ -28,7 +28,7 @@ struct Row {
     iterations: usize,
     position: f64,
     angle: f64,
-    orientation: f64,
+    attitude: f64,
     interior: f64,
     ends: f64,
 }
@@ -86,13 +86,13 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             iterations: b.iterations,
             position: fwd.max_position,
             angle: fwd.max_angle,
-            orientation: fwd.max_orientation,
+            attitude: fwd.max_attitude,
             interior: inv.interior,
             ends: inv.ends,
         });
     }
     let mut csv = String::from(
-        "N,h,status,cost,iterations,forward_position_cm,forward_angle_rad,inverse_interior,inverse_ends,forward_orientation_rad\n",
+        "N,h,status,cost,iterations,forward_position_cm,forward_angle_rad,inverse_interior,inverse_ends,forward_attitude_rad\n",
     );
     say!(
         "{:>4} {:>10} {:>9} {:>14} {:>5} {:>12} {:>12} {:>12} {:>12} {:>12}",
@@ -121,7 +121,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             r.iterations,
             r.position,
             r.angle,
-            r.orientation,
+            r.attitude,
             r.interior,
             r.ends
         );
@@ -137,7 +137,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             r.angle,
             r.interior,
             r.ends,
-            r.orientation
+            r.attitude
         )
         .expect("string");
     }
@@ -160,7 +160,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         "fitted order in h: forward position {}, forward angle {}, forward attitude {}, inverse interior {}, inverse ends {}, cost (vs finest) {}",
         order(&h, &col(&|r| r.position)),
         order(&h, &col(&|r| r.angle)),
-        order(&h, &col(&|r| r.orientation)),
+        order(&h, &col(&|r| r.attitude)),
         order(&h, &col(&|r| r.interior)),
         order(&h, &col(&|r| r.ends)),
         order(&hc, &cost_err),
@@ -169,7 +169,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
         "order on the finest grids: forward position {}, forward angle {}, forward attitude {}, inverse interior {}, inverse ends {}, cost (three finest) {}",
         shown(finest_order(&h, &col(&|r| r.position))),
         shown(finest_order(&h, &col(&|r| r.angle))),
-        shown(finest_order(&h, &col(&|r| r.orientation))),
+        shown(finest_order(&h, &col(&|r| r.attitude))),
         shown(finest_order(&h, &col(&|r| r.interior))),
         shown(finest_order(&h, &col(&|r| r.ends))),
         shown(three_grid_order(&h, &col(&|r| r.cost))),
@@ -190,7 +190,7 @@ pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
             series: vec![
                 series("position (cm)", &h, col(&|r| r.position)),
                 series("Euler angles (rad)", &h, col(&|r| r.angle)),
-                series("attitude (rad)", &h, col(&|r| r.orientation)),
+                series("attitude (rad)", &h, col(&|r| r.attitude)),
             ],
         },
         Chart {

@@ -232,7 +232,7 @@ pub struct ForwardDiscrepancy {
     /// the two attitudes, rad. Unlike [`Self::max_angle`] it is well conditioned
     /// near the pitch bound, where `φ` and `ψ` turn about nearly the same axis
     /// and small changes of attitude are large changes of the Euler angles.
-    pub max_orientation: f64,
+    pub max_attitude: f64,
     /// The integrated `q` at the nodes, `q[0] = q_start`.
     pub q: Vec<[f64; 6]>,
 }
@@ -408,18 +408,17 @@ pub fn forward_discrepancy(
 
     let mut max_position: f64 = 0.0;
     let mut max_angle: f64 = 0.0;
-    let mut max_orientation: f64 = 0.0;
+    let mut max_attitude: f64 = 0.0;
     for (a, b) in q.iter().zip(q_opt) {
         let d: [f64; 6] = std::array::from_fn(|j| a[j] - b[j]);
         max_position = max_position.max((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
         max_angle = d[3..].iter().fold(max_angle, |m, x| m.max(x.abs()));
-        max_orientation =
-            max_orientation.max(attitude_angle([a[3], a[4], a[5]], [b[3], b[4], b[5]]));
+        max_attitude = max_attitude.max(attitude_angle([a[3], a[4], a[5]], [b[3], b[4], b[5]]));
     }
     Ok(ForwardDiscrepancy {
         max_position,
         max_angle,
-        max_orientation,
+        max_attitude,
         q,
     })
 }
@@ -840,7 +839,7 @@ mod tests {
         assert!((d.max_position - 1e-5).abs() < 1e-8, "{}", d.max_position);
         assert!((d.max_angle - 2e-6).abs() < 1e-8, "{}", d.max_angle);
         assert!(
-            d.max_orientation > 1e-6 && d.max_orientation <= 2e-6 + 1e-8,
+            d.max_attitude > 1e-6 && d.max_attitude <= 2e-6 + 1e-8,
             "{d:?}"
         );
     }

@@ -643,21 +643,15 @@ fn closed_outputs_lose_neither_the_files_nor_the_exit_code() {
         "always",
     ]);
     assert_eq!(code, 0);
-    let v: Value = serde_json::from_str(&json.read()).expect("the JSON is written");
-    assert_eq!(v["status"], "optimal");
+    assert_eq!(json.json()["status"], "optimal");
     assert!(csv.read().lines().count() > 40, "the CSV is written");
 
     // A solve that ends at its iteration limit still exits 1.
-    let inst = TempFile::with_text(
-        "closed-limit.toml",
-        "[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\
-         [end]\nq = [3.141592653589793]\nqdot = [0.0]\n[solver]\nmax_iterations = 2\n",
-    );
+    let inst = TempFile::with_text("closed-limit.toml", PENDULUM_TWO_ITERATIONS);
     let out = TempFile::new("closed-limit.json");
     let code = dmoc_with_outputs_closed(&["solve", "pendulum", inst.arg(), "--out", out.arg()]);
     assert_eq!(code, 1);
-    let v: Value = serde_json::from_str(&out.read()).expect("the JSON is written");
-    assert_eq!(v["status"], "iteration_limit");
+    assert_eq!(out.json()["status"], "iteration_limit");
 }
 
 /// The number after `label ` in `line`, or a panic naming what is missing.
@@ -777,14 +771,13 @@ fn malformed_instance_files_exit_2_naming_the_file_and_the_key() {
     assert!(r.stderr.contains("/nonexistent/dmoc-instance.toml"));
 }
 
+/// The pendulum swing-up with two iterations allowed: not enough, it ends at the iteration limit.
+const PENDULUM_TWO_ITERATIONS: &str = "[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\
+     [end]\nq = [3.141592653589793]\nqdot = [0.0]\n[solver]\nmax_iterations = 2\n";
+
 #[test]
 fn a_solve_that_does_not_end_optimal_exits_1_and_still_writes_its_result() {
-    // Two iterations are not enough for the swing-up.
-    let inst = TempFile::with_text(
-        "limit.toml",
-        "[time]\nduration = 5.0\nnodes = 50\n[start]\nq = [0.0]\nqdot = [0.0]\n\
-         [end]\nq = [3.141592653589793]\nqdot = [0.0]\n[solver]\nmax_iterations = 2\n",
-    );
+    let inst = TempFile::with_text("limit.toml", PENDULUM_TWO_ITERATIONS);
     let json = TempFile::new("R.json");
     let r = dmoc(&["solve", "pendulum", inst.arg(), "--out", json.arg()]);
     println!("max_iterations = 2: {}", r.stdout.trim());

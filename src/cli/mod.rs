@@ -8,18 +8,9 @@ use clap::{Parser, Subcommand};
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        use std::sync::atomic::Ordering;
-        if !$crate::cli::STDOUT_CLOSED.load(Ordering::Relaxed)
-            && writeln!(std::io::stdout().lock(), $($arg)*).is_err()
-        {
-            $crate::cli::STDOUT_CLOSED.store(true, Ordering::Relaxed);
-        }
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
     }};
 }
-
-/// Set once a write to standard output has failed (a closed pipe): [`say`] prints nothing after.
-pub(crate) static STDOUT_CLOSED: std::sync::atomic::AtomicBool =
-    std::sync::atomic::AtomicBool::new(false);
 
 mod common;
 mod fish;

@@ -6,15 +6,6 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-/// `eprintln!` that ignores a closed standard error: the iteration log is
-/// for people watching, and a reader that went away must not end a solve.
-macro_rules! log_line {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
-    }};
-}
-
 use crate::nlp::{Nlp, Structure};
 
 use super::kkt::{Kkt, KktSymbolic};
@@ -28,6 +19,15 @@ use super::restoration;
 use super::settings::Settings;
 use super::status::{IterationRecord, SolveResult, SqpError, Status, StepKind};
 use super::step::{self, Activity, WorkingSet};
+
+/// `eprintln!` that ignores a closed standard error: the iteration log is
+/// for people watching, and a reader that went away must not end a solve.
+macro_rules! log_line {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
 
 /// Where a solve starts: a primal point and, for a warm start, multipliers.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -16,8 +16,10 @@
 //!
 //! [`fitted_order`] turns a convergence study (errors at several `h`) into an
 //! observed order over all grids, [`finest_order`] over the two finest, and
-//! [`three_grid_order`] for a quantity without an exact value (the cost). Everything here is plain `f64`, with its own `R`, `W` and
-//! Kirchhoff right-hand side [`kirchhoff_rhs`], written independently of
+//! [`three_grid_order`] for a quantity without an exact value (the cost);
+//! [`attitude_angle`] measures the rotation between two orientations.
+//! Everything here is plain `f64`, with its own `R`, `W` and Kirchhoff
+//! right-hand side [`kirchhoff_rhs`], written independently of
 //! dmoc's automatic-differentiation code and of the problem file, so that it
 //! checks them rather than repeats them. Not here: running the optimizer, the
 //! nodal error (2.9)–(2.10), plotting.

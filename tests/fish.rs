@@ -986,23 +986,26 @@ fn continuation_on_a_coarse_instance_is_the_plain_multistart() {
     assert_eq!(plain.starts.len(), continued.starts.len());
 }
 
-/// A time-free `eua` strike (`robustness.py`'s `free` generator, seed 8,
-/// second instance, actuation `eua`): its shaped starts' best optimum costs
-/// 120623.42, the start from its fixed-duration optimum 118480.22.
+/// A time-free `eua` strike (`robustness.py`'s wide `free` generator, seed
+/// 53, third instance, actuation `eua`): its shaped starts' best optimum
+/// costs 59287.35, the start from its fixed-duration optimum 58842.19. (The
+/// strike of seed 8 that served here before, 120623.42 against 118480.22, has
+/// a shaped start reach the seeded optimum since the free step's objective
+/// scale.)
 const TIME_FREE_EUA: &str = r#"
 [body]
-semi_axes = [3.529986959336271, 0.35335349220063955, 0.8222991588882871]
+semi_axes = [4.08467302522818, 0.4942982973053903, 0.8613992214631583]
 [time]
-duration = 0.7248606827736316
-nodes = 40
+duration = 0.7985013229492641
+nodes = 30
 free = true
-time_weight = 1.0e5
+time_weight = 10000.0
 duration_bounds = [0.2, 1.5]
 [start]
-q = [0, 0, 0, 0.16082572016465135, -0.07255474749504656, -0.15450762908768004]
-qdot = [7.550140236191476, 0.9832047941421358, -1.8107339578933446, 0, 0, 0]
+q = [0, 0, 0, 0.23797744670219262, 0.07660242338981738, -0.0395988919554236]
+qdot = [6.65169865294905, -1.4897963413692241, -1.483822206580467, 0.4403336315478541, 0, -0.33960198529877816]
 [end]
-q = [-0.2789922283798947, -0.4911794630369868, 1.1521079290295813, -0.2584982605645755, 0.19130057160597225, -0.003871144015884731]
+q = [-1.0557008957919534, -0.2492834873130132, -0.02480435933375147, -1.1456661825685392, 0.3909925039672162, 0.08231071874347018]
 [actuation]
 mode = "eua"
 "#;
@@ -1527,23 +1530,24 @@ fn without_a_body_force_the_linear_momentum_is_conserved_and_a_target_behind_is_
     }
 }
 
-/// A time-free strike (seed 9202 of `spec_check.py --sweep --spread wide`)
-/// whose straight-line solve first meets the tolerances with a constraint
-/// violation of about 2e-9.
+/// A time-free strike (`robustness.py`'s wide generator, seed 107, second
+/// instance) whose straight-line solve first meets the tolerances with a
+/// constraint violation of about 2.4e-10 (the strike of seed 9202 that served
+/// here before converges to 4e-11 since the free step's objective scale).
 const POLISHED_TIME_FREE: &str = r#"
 [body]
-semi_axes = [4.043625828425399, 0.4552138394609724, 0.9139148235101567]
+semi_axes = [4.486010940252678, 0.466913257586731, 0.9019671313500401]
 [time]
-duration = 0.5281421260441517
-nodes = 40
+duration = 0.365237730942075
+nodes = 30
 free = true
 time_weight = 100000.0
 duration_bounds = [0.2, 1.5]
 [start]
-q = [0, 0, 0, 0.040087172624828304, -0.2909148794978115, -0.15263046256237217]
-qdot = [5.375474942929441, 1.1213739887591219, 1.045862259710919, 0.3781526769488267, 0, 0.4864064603192353]
+q = [0, 0, 0, 0.20902962913100637, -0.26501336569035006, 0.12650256334539656]
+qdot = [12.167181132438655, 0.7594011093570412, -1.4302296955485967, 0.19058061719705732, 0, 0.12980234221826747]
 [end]
-q = [-3.784919611199166, 3.1924916133121233, 1.1151570717420953, -0.801893281292909, 0.13677731046176034, -0.8927172979871996]
+q = [-2.008914114129642, 0.8031867429408823, -1.2933152735293485, -1.1791657814555365, -0.5073264988234383, 2.0911946953207003]
 "#;
 
 #[test]

@@ -383,6 +383,110 @@ fn scaling_is_undone_on_the_multipliers() {
     );
 }
 
+/// An NLP with its own largest unscaled objective gradient on top of another one.
+struct WithObjectiveCap {
+    inner: Box<dyn Nlp>,
+    cap: f64,
+}
+
+impl Nlp for WithObjectiveCap {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn bounds(&self) -> Bounds {
+        self.inner.bounds()
+    }
+    fn structure(&self) -> dmoc::nlp::Structure {
+        self.inner.structure()
+    }
+    fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError> {
+        self.inner.eval(x, request)
+    }
+    fn objective_max_gradient(&self) -> Option<f64> {
+        Some(self.cap)
+    }
+}
+
+#[test]
+fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
+    let case = find("HS071");
+    let plain = solve_case(&case, &Settings::default()).expect("solve");
+    // ‖∇f(x0)‖∞ of HS071 × 1000, independently of the solver.
+    let mut nlp = DenseNlp::<_, 4>(Scaled1000);
+    let mut g = vec![0.0; 4];
+    nlp.eval(
+        &case.x0,
+        Request {
+            gradient: Some(&mut g),
+            ..Default::default()
+        },
+    )
+    .expect("gradient");
+    let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(
+        gmax > 1e4,
+        "the test needs a scaled objective: ‖∇f‖∞ = {gmax}"
+    );
+    let default = solve(
+        &mut nlp,
+        &Start::cold(case.x0.clone()),
+        &Settings::default(),
+    )
+    .expect("solve");
+    assert!((default.objective_scale - 100.0 / gmax).abs() <= 1e-15 * 100.0 / gmax);
+    for (cap, scale) in [(1e3, 1e3 / gmax), (1e9, 1.0)] {
+        let mut capped = WithObjectiveCap {
+            inner: Box::new(DenseNlp::<_, 4>(Scaled1000)),
+            cap,
+        };
+        let r = solve(
+            &mut capped,
+            &Start::cold(case.x0.clone()),
+            &Settings::default(),
+        )
+        .expect("solve");
+        assert_eq!(r.status, Status::Optimal, "cap {cap}: {}", r.message);
+        assert!(
+            (r.objective_scale - scale).abs() <= 1e-15 * scale,
+            "cap {cap}: s_f = {} against {scale}",
+            r.objective_scale
+        );
+        assert!(
+            f_error(r.objective, 1000.0 * case.f_star) <= F_TOL,
+            "cap {cap}"
+        );
+        for j in 0..4 {
+            assert!((plain.x[j] - r.x[j]).abs() <= 1e-6, "cap {cap}: x[{j}]");
+        }
+        for i in 0..2 {
+            assert!(
+                (plain.lambda[i] - r.lambda[i]).abs() <= 1e-5 * (1.0 + plain.lambda[i].abs()),
+                "cap {cap}: λ[{i}]"
+            );
+        }
+    }
+    for cap in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut capped = WithObjectiveCap {
+            inner: Box::new(DenseNlp::<_, 4>(Scaled1000)),
+            cap,
+        };
+        match solve(
+            &mut capped,
+            &Start::cold(case.x0.clone()),
+            &Settings::default(),
+        ) {
+            Err(SqpError::InvalidProblem(msg)) => assert!(
+                msg.contains("objective's largest unscaled gradient"),
+                "cap {cap}: {msg}"
+            ),
+            other => panic!("cap {cap}: {other:?}"),
+        }
+    }
+}
+
 /// An NLP with variable scales on top of another one (the solver's own units only).
 struct WithScales {
     inner: Box<dyn Nlp>,

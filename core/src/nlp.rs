@@ -109,6 +109,14 @@ pub trait Nlp {
     fn variable_scales(&self) -> Option<Vec<f64>> {
         None
     }
+    /// The largest objective gradient the solver's gradient-based scaling
+    /// leaves unscaled, where the NLP knows better than the solver's
+    /// `scaling_max_gradient` (IPOPT's `nlp_scaling_max_gradient`, for the
+    /// objective alone; constraints keep the setting). Default: none, the
+    /// setting's.
+    fn objective_max_gradient(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Checks that every value of a filled buffer is finite.

@@ -62,8 +62,8 @@ pub struct StrikeArgs {
     /// Perturbed starts per round of basin hopping after the multistart:
     /// smooth bumps around the best optimum so far, solved, the centre moved
     /// to a cheaper one; rounds until two in a row find nothing cheaper, at
-    /// most 6 (default 8; 16 without a surge force at a fixed duration and for
-    /// a head-only terminal; 0: no hopping; a single --guess never hops).
+    /// most 6 (default 8; 16 without a surge force and for a head-only
+    /// terminal; 0: no hopping; a single --guess never hops).
     #[arg(long)]
     hops: Option<usize>,
     /// Run the multistart on the instance's own nodes even above 40 (by

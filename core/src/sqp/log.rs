@@ -2,10 +2,10 @@
 
 use super::status::{IterationRecord, Status, StepKind};
 
-/// The header: problem size and column titles.
-pub fn header(n: usize, m: usize, nnz: usize) -> String {
+/// The header: problem size, the objective scale `s_f` and column titles.
+pub fn header(n: usize, m: usize, nnz: usize, objective_scale: f64) -> String {
     format!(
-        "dmoc SQP: {n} variables, {m} constraints, KKT nonzeros {nnz}\n\
+        "dmoc SQP: {n} variables, {m} constraints, KKT nonzeros {nnz}, objective scale {objective_scale:.3e}\n\
          iter      objective    primal inf     dual inf    KKT error   ‖d‖∞       alpha     δ_w      penalty  qp  step"
     )
 }

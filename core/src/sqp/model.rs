@@ -2,8 +2,9 @@
 //! a point, and the sparse products with the Jacobian and Hessian blocks.
 //!
 //! Scaling (IPOPT's gradient-based rule): at the starting point the
-//! objective is multiplied by `s_f = min(1, g_max / ‖∇f‖∞)` and constraint
-//! `i` by `s_i = min(1, g_max / ‖∇c_i‖∞)`. Everything inside the solver is
+//! objective is multiplied by `s_f = min(1, g_f / ‖∇f‖∞)` and constraint
+//! `i` by `s_i = min(1, g_max / ‖∇c_i‖∞)`, where `g_f` is
+//! [`Nlp::objective_max_gradient`] if the NLP gives one, else `g_max`. Everything inside the solver is
 //! scaled; multipliers are unscaled on the way out (`λ = λ_s s / s_f`).
 //! Variables are scaled only where the NLP gives typical magnitudes
 //! ([`Nlp::variable_scales`]): the solver's `x̃ = x / s_x`, and `x`, `z`
@@ -51,6 +52,8 @@ pub struct Model<'a> {
     pub con_scale: Vec<f64>,
     /// Variable scales `s_x` ([`Nlp::variable_scales`]); `None`: all 1.
     pub var_scale: Option<Vec<f64>>,
+    /// The NLP's own [`Nlp::objective_max_gradient`], if it gives one.
+    pub objective_max_gradient: Option<f64>,
     /// Number of NLP evaluations.
     pub evaluations: usize,
     /// Wall-clock seconds spent in NLP evaluations.
@@ -143,6 +146,14 @@ impl<'a> Model<'a> {
             }
         }
         let var_scale = nlp.variable_scales();
+        let objective_max_gradient = nlp.objective_max_gradient();
+        if let Some(g) = objective_max_gradient
+            && !(g.is_finite() && g > 0.0)
+        {
+            return bad(format!(
+                "the objective's largest unscaled gradient is {g}, not a positive number"
+            ));
+        }
         let (mut x_lo, mut x_hi) = (x_lo, x_hi);
         if let Some(sx) = &var_scale {
             if sx.len() != n {
@@ -172,6 +183,7 @@ impl<'a> Model<'a> {
             obj_scale: 1.0,
             con_scale: vec![1.0; m],
             var_scale,
+            objective_max_gradient,
             evaluations: 0,
             evaluation_seconds: 0.0,
         })
@@ -231,6 +243,7 @@ impl<'a> Model<'a> {
 
     /// Chooses the scaling from the gradients at `x` (call once, before scaled evaluations).
     pub fn choose_scaling(&mut self, x: &[f64], max_gradient: f64) -> Result<(), EvalError> {
+        let objective_max = self.objective_max_gradient.unwrap_or(max_gradient);
         let mut g = vec![0.0; self.n];
         let mut jac = vec![0.0; self.structure.jacobian_len()];
         let xu = self.unscaled_x(x);
@@ -245,8 +258,8 @@ impl<'a> Model<'a> {
         self.scale_variables(&mut g, &mut jac, None);
         self.evaluations += 1;
         let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        self.obj_scale = if gmax > max_gradient {
-            max_gradient / gmax
+        self.obj_scale = if gmax > objective_max {
+            objective_max / gmax
         } else {
             1.0
         };

@@ -227,7 +227,7 @@ impl Solver {
         let mut nu = 0.0f64;
         let mut log: Vec<IterationRecord> = Vec::new();
         if settings.verbose {
-            log_line!("{}", super::log::header(n, m, kkt.pattern().nnz()));
+            log_line!("{}", super::log::header(n, m, kkt.pattern().nnz(), s_f));
         }
         let mut iteration = 0usize;
         let mut step_seconds = 0.0;
@@ -659,6 +659,7 @@ impl Solver {
             dual_infeasibility: meas.dual,
             complementarity: meas.complementarity,
             kkt_error: meas.error,
+            objective_scale: s_f,
             iterations: iteration,
             solve_seconds: t0.elapsed().as_secs_f64(),
             evaluation_seconds: model.evaluation_seconds,

@@ -100,6 +100,8 @@ pub struct SolveResult {
     pub complementarity: f64,
     /// The scaled KKT error at `x`.
     pub kkt_error: f64,
+    /// The objective scale `s_f` the solver chose at the start (1: unscaled).
+    pub objective_scale: f64,
     /// Iterations taken.
     pub iterations: usize,
     /// Wall-clock seconds.

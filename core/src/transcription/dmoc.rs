@@ -26,6 +26,22 @@ use crate::system::System;
 use super::layout::Layout;
 use super::spec::{Spec, TranscriptionError};
 
+/// The largest unscaled objective gradient of a transcription with a free
+/// step ([`Nlp::objective_max_gradient`]; the solver's default, IPOPT's, is
+/// 100).
+///
+/// The free step's gradient (in units of its nominal value, about the
+/// objective itself: 7e4 on a time-free fish strike) set the objective
+/// scale `s_f = 100 / 7e4`, which left the controls' scaled curvature
+/// (`2 h w_k s_f ≈ 5e-5` per force) a twentieth of the SQP's regularization
+/// floor `δ_w = 1e-3`: their steps were damped to a crawl, and starts ended
+/// at the iteration limit in long valleys. With 1e4, `s_f ≈ 0.15`
+/// (BENCHMARKS.md, "The objective scale of a free step"): on 27 fully
+/// actuated time-free strikes the default multistarts took 45 % fewer
+/// iterations and 0.58 × the time, and found the best known optimum on all
+/// 27 instead of 24.
+pub const FREE_STEP_OBJECTIVE_MAX_GRADIENT: f64 = 1e4;
+
 /// Jets at one node.
 struct NodeWork {
     forces: VectorJet,
@@ -708,6 +724,13 @@ impl Nlp for Dmoc<'_> {
         let mut s = vec![1.0; self.layout.num_variables()];
         s[hi] = self.spec.duration / (self.spec.nodes - 1) as f64;
         Some(s)
+    }
+
+    /// With a free step, [`FREE_STEP_OBJECTIVE_MAX_GRADIENT`]: the step's
+    /// objective gradient, `C_d / h + w_T (N − 1)` per unit `h`, times its
+    /// nominal value (about the objective itself), dominates the rest.
+    fn objective_max_gradient(&self) -> Option<f64> {
+        self.layout.h().map(|_| FREE_STEP_OBJECTIVE_MAX_GRADIENT)
     }
 
     fn num_constraints(&self) -> usize {

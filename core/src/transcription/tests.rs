@@ -93,6 +93,24 @@ fn every_variant_has_exact_nlp_derivatives() {
 }
 
 #[test]
+fn only_a_free_step_gives_its_units_and_the_objective_gradient_cap() {
+    let sys = Everything::with_params(&[]).unwrap();
+    let fixed = Dmoc::new(&sys, spec(false, false, false)).unwrap();
+    assert_eq!(fixed.variable_scales(), None);
+    assert_eq!(fixed.objective_max_gradient(), None);
+    let free = Dmoc::new(&sys, spec(false, true, false)).unwrap();
+    let h = free.layout().h().expect("a free step");
+    let scales = free.variable_scales().expect("the free step's units");
+    // h in units of its nominal value T / (N − 1), every other variable in its own.
+    assert_eq!(scales[h], 1.2 / 5.0);
+    assert!(scales.iter().enumerate().all(|(j, &s)| j == h || s == 1.0));
+    assert_eq!(
+        free.objective_max_gradient(),
+        Some(super::dmoc::FREE_STEP_OBJECTIVE_MAX_GRADIENT)
+    );
+}
+
+#[test]
 fn inconsistent_data_are_errors_naming_the_problem() {
     let sys = Everything::with_params(&[]).unwrap();
     let mut s = spec(false, false, false);

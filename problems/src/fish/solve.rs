@@ -591,8 +591,8 @@ fn terminal_orientation_starts(
 /// spread's optima were costlier on the whole and the hops slower.
 pub const HOP_AMPLITUDE: f64 = 0.2;
 
-/// Hops per round without a surge force at a fixed duration and with a
-/// head-only terminal (eight, [`Hopping::around`]'s default, otherwise).
+/// Hops per round without a surge force and with a head-only terminal
+/// (eight, [`Hopping::around`]'s default, otherwise).
 ///
 /// Measured with `--hops 8` (the default before), 12 and 16 (BENCHMARKS.md,
 /// "Sixteen hops a round for the rugged kinds"): on 20 `eua` strikes (the
@@ -601,6 +601,10 @@ pub const HOP_AMPLITUDE: f64 = 0.2;
 /// time; on the paper spread's 8 `eua` strikes nothing changed (9.4 →
 /// 10.6 s); on 66 head-only strikes cheaper optima on 2 (by 1.4 % and
 /// 3.8 %), none costlier, for 76.4 → 99.0 s. Twelve left as many misses.
+/// Time-free without a surge force, with the free step's objective scale
+/// (BENCHMARKS.md, "The objective scale of a free step"): on 19 strikes
+/// cheaper optima on 5 (by up to 4.9 %) and costlier on 2 (by up to 3.0 %)
+/// than eight hops before that scale, in the same wall time.
 pub const WIDE_HOPS: usize = 16;
 
 /// The default basin hopping of a fish multistart ([`basin_hopping`]):
@@ -615,7 +619,9 @@ pub fn hopping(inst: &FishInstance) -> Hopping {
             .collect(),
         vec![l1, l1, l1, 1.0, 1.0, 1.0],
     );
-    if surgeless(inst) || inst.variant == Variant::HeadOnly {
+    // Without a surge force also at a free duration (the objective scale of
+    // `FREE_STEP_OBJECTIVE_MAX_GRADIENT` saved the time it takes there).
+    if !inst.actuation.mask[0] || inst.variant == Variant::HeadOnly {
         h.hops = WIDE_HOPS;
     }
     h
@@ -916,8 +922,9 @@ mod tests {
             (&full.with_actuation(Actuation::RUA), 8),
             (&full.with_actuation(Actuation::EUA), WIDE_HOPS),
             (&head_only, WIDE_HOPS),
-            // Time-free keeps eight, also without a surge force.
-            (&free.with_actuation(Actuation::EUA), 8),
+            (&free, 8),
+            (&free.with_actuation(Actuation::RUA), 8),
+            (&free.with_actuation(Actuation::EUA), WIDE_HOPS),
         ];
         for (inst, hops) in cases {
             assert_eq!(

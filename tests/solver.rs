@@ -383,33 +383,6 @@ fn scaling_is_undone_on_the_multipliers() {
     );
 }
 
-/// An NLP with its own largest unscaled objective gradient on top of another one.
-struct WithObjectiveCap {
-    inner: Box<dyn Nlp>,
-    cap: f64,
-}
-
-impl Nlp for WithObjectiveCap {
-    fn num_variables(&self) -> usize {
-        self.inner.num_variables()
-    }
-    fn num_constraints(&self) -> usize {
-        self.inner.num_constraints()
-    }
-    fn bounds(&self) -> Bounds {
-        self.inner.bounds()
-    }
-    fn structure(&self) -> dmoc::nlp::Structure {
-        self.inner.structure()
-    }
-    fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError> {
-        self.inner.eval(x, request)
-    }
-    fn objective_max_gradient(&self) -> Option<f64> {
-        Some(self.cap)
-    }
-}
-
 #[test]
 fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
     let case = find("HS071");
@@ -438,9 +411,10 @@ fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
     .expect("solve");
     assert!((default.objective_scale - 100.0 / gmax).abs() <= 1e-15 * 100.0 / gmax);
     for (cap, scale) in [(1e3, 1e3 / gmax), (1e9, 1.0)] {
-        let mut capped = WithObjectiveCap {
+        let mut capped = WithHints {
             inner: Box::new(DenseNlp::<_, 4>(Scaled1000)),
-            cap,
+            scales: None,
+            objective_max_gradient: Some(cap),
         };
         let r = solve(
             &mut capped,
@@ -469,9 +443,10 @@ fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
         }
     }
     for cap in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        let mut capped = WithObjectiveCap {
+        let mut capped = WithHints {
             inner: Box::new(DenseNlp::<_, 4>(Scaled1000)),
-            cap,
+            scales: None,
+            objective_max_gradient: Some(cap),
         };
         match solve(
             &mut capped,
@@ -487,13 +462,15 @@ fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
     }
 }
 
-/// An NLP with variable scales on top of another one (the solver's own units only).
-struct WithScales {
+/// Another NLP with scaling hints on top: variable scales (the solver's own
+/// units only) and a largest unscaled objective gradient.
+struct WithHints {
     inner: Box<dyn Nlp>,
-    scales: Vec<f64>,
+    scales: Option<Vec<f64>>,
+    objective_max_gradient: Option<f64>,
 }
 
-impl Nlp for WithScales {
+impl Nlp for WithHints {
     fn num_variables(&self) -> usize {
         self.inner.num_variables()
     }
@@ -510,7 +487,10 @@ impl Nlp for WithScales {
         self.inner.eval(x, request)
     }
     fn variable_scales(&self) -> Option<Vec<f64>> {
-        Some(self.scales.clone())
+        self.scales.clone()
+    }
+    fn objective_max_gradient(&self) -> Option<f64> {
+        self.objective_max_gradient
     }
 }
 
@@ -524,9 +504,10 @@ fn variable_scales_change_the_solvers_units_not_the_answer() {
     ] {
         let case = find(name);
         let plain = solve_case(&case, &Settings::default()).expect("solve");
-        let mut nlp = WithScales {
+        let mut nlp = WithHints {
             inner: (case.nlp)(),
-            scales,
+            scales: Some(scales),
+            objective_max_gradient: None,
         };
         let scaled = solve(
             &mut nlp,
@@ -578,9 +559,10 @@ fn bad_variable_scales_are_invalid() {
         (vec![1.0, 1.0, f64::NAN, 1.0], "variable 2 has scale NaN"),
     ] {
         let case = find("HS071");
-        let mut nlp = WithScales {
+        let mut nlp = WithHints {
             inner: (case.nlp)(),
-            scales,
+            scales: Some(scales),
+            objective_max_gradient: None,
         };
         match solve(
             &mut nlp,

@@ -4,8 +4,9 @@
 //! Scaling (IPOPT's gradient-based rule): at the starting point the
 //! objective is multiplied by `s_f = min(1, g_f / ‖∇f‖∞)` and constraint
 //! `i` by `s_i = min(1, g_max / ‖∇c_i‖∞)`, where `g_f` is
-//! [`Nlp::objective_max_gradient`] if the NLP gives one, else `g_max`. Everything inside the solver is
-//! scaled; multipliers are unscaled on the way out (`λ = λ_s s / s_f`).
+//! [`Nlp::objective_max_gradient`] if the NLP gives one, else `g_max`.
+//! Everything inside the solver is scaled; multipliers are unscaled on the
+//! way out (`λ = λ_s s / s_f`).
 //! Variables are scaled only where the NLP gives typical magnitudes
 //! ([`Nlp::variable_scales`]): the solver's `x̃ = x / s_x`, and `x`, `z`
 //! are unscaled on the way out (`z = z̃ / (s_f s_x)`).

@@ -714,12 +714,15 @@ fn named_starts(
                 .map(|(name, bumps)| bumped_start(inst, nlp, name, Guess::Linear, bumps)),
         );
     }
-    // An underactuated time-free strike crawls along long valleys from the
+    // An underactuated time-free strike crawled along long valleys from the
     // shaped guesses (an `eua` one: nine of eleven starts at the iteration
-    // limit); the strike of the guess's fixed duration converges in a few
-    // dozen iterations, and freeing the duration from its optimum finds a
-    // lower valley floor (BENCHMARKS.md, "Time-free starts from the
-    // fixed-duration optimum"). Fully actuated, every shaped start converges.
+    // limit) before the free step's objective scale; the strike of the
+    // guess's fixed duration converges in a few dozen iterations, and
+    // freeing the duration from its optimum finds a lower valley floor
+    // (BENCHMARKS.md, "Time-free starts from the fixed-duration optimum").
+    // With the scale the seed's optimum is still cheaper than every other
+    // start's (before basin hopping) on 2 of 27 `eua` strikes, and as cheap
+    // on 17. Fully actuated, every shaped start converges.
     if let (Starts::Multistart(k) | Starts::Continuation(k), Variant::TimeFree) =
         (starts, inst.variant)
         && inst.actuation.mask != Actuation::FULL.mask

@@ -939,6 +939,55 @@ fn fish_strike_rejects_a_body_with_a_negative_semi_axis() {
 }
 
 #[test]
+fn fish_strike_moves_a_free_duration_guess_into_its_bounds_and_warns() {
+    // The reference data, time-free, with the guess 0.6333 s above T_max = 0.5 s.
+    let inst = TempFile::with_text(
+        "fish.toml",
+        "[body]\nsemi_axes = [4.105, 0.399, 0.851]\n\
+         [time]\nduration = 0.6333\nnodes = 20\nfree = true\ntime_weight = 1.0e5\n\
+         duration_bounds = [0.2, 0.5]\n\
+         [start]\nq = [0.0, 0.0, 0.0, 0.0, 0.15, 0.0]\n\
+         qdot = [9.887710779360422, 0.0, -1.494381324735992, 0.0, 0.0, 0.0]\n\
+         [end]\nq = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]\n",
+    );
+    let json = TempFile::new("R.json");
+    let r = dmoc(&[
+        "fish",
+        "strike",
+        inst.arg(),
+        "--multistart",
+        "1",
+        "--guess",
+        "linear",
+        "--out",
+        json.arg(),
+    ]);
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let said = format!(
+        "{}: [time] duration: the initial duration 0.6333 s",
+        inst.arg()
+    );
+    assert!(
+        r.stdout.contains(&format!("warning: {said}")),
+        "{}",
+        r.describe()
+    );
+    let v = json.json();
+    assert_eq!(v["status"], "optimal");
+    let warnings = v["warnings"].as_array().expect("warnings in the JSON");
+    assert!(
+        warnings[0].as_str().is_some_and(|w| w.starts_with(&said)),
+        "{warnings:?}"
+    );
+    let duration = num(&v, "duration");
+    assert!(
+        (0.2..=0.5 + 1e-12).contains(&duration),
+        "duration {duration}"
+    );
+}
+
+#[test]
 fn fish_strike_on_a_fine_grid_continues_from_the_coarse_multistart() {
     let r = dmoc(&["fish", "strike", "--nodes", "80"]);
     println!("{}", r.stdout.trim());

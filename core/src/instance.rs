@@ -36,7 +36,9 @@
 //! ```
 //!
 //! Every unknown key, wrong type, wrong length or non-finite number is an
-//! error naming the file, the key and the reason. What does not live here:
+//! error naming the file, the key and the reason. A free horizon's initial
+//! duration outside `duration_bounds` is moved to the nearer bound, with a
+//! note the command line prints as a warning. What does not live here:
 //! the checks that need the system built (bounds, the problem file's terminal
 //! declarations): see [`crate::transcription::Spec::validate`].
 
@@ -57,6 +59,8 @@ pub struct Instance {
     pub settings: Settings,
     /// The initial guess shape.
     pub guess: Guess,
+    /// What reading changed, as warnings for the user (see [`TimeSection::note`]).
+    pub notes: Vec<String>,
 }
 
 /// An error in an instance file, with where it is.
@@ -238,12 +242,26 @@ impl Fields<'_> {
     }
 }
 
-/// The `[time]` section: `(nodes, duration, free horizon)`, with at least `min_nodes` nodes.
+/// The `[time]` section of an instance file, read by [`parse_time`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeSection {
+    /// `N`, the number of nodes.
+    pub nodes: usize,
+    /// The duration; with a free horizon the initial guess's, inside the bounds.
+    pub duration: f64,
+    /// The free horizon, if `free = true`.
+    pub free_time: Option<FreeTime>,
+    /// What reading changed, for the user: an initial duration outside
+    /// `duration_bounds` is moved to the nearer bound (a guess, not data).
+    pub note: Option<String>,
+}
+
+/// The `[time]` section, with at least `min_nodes` nodes.
 pub fn parse_time(
     cx: &Fields,
     time: &Table,
     min_nodes: usize,
-) -> Result<(usize, f64, Option<FreeTime>), InstanceError> {
+) -> Result<TimeSection, InstanceError> {
     cx.only(
         "time",
         time,
@@ -303,7 +321,12 @@ pub fn parse_time(
                 return cx.err(format!("[time] {k}"), "only meaningful with free = true");
             }
         }
-        return Ok((nodes, duration, None));
+        return Ok(TimeSection {
+            nodes,
+            duration,
+            free_time: None,
+            note: None,
+        });
     }
     let weight = match time.get("time_weight") {
         Some(v) => cx.number("[time] time_weight", v)?,
@@ -335,21 +358,26 @@ pub fn parse_time(
             format!("must satisfy 0 < T_min ≤ T_max, got [{lo}, {hi}]"),
         );
     }
-    if duration < lo || duration > hi {
-        return cx.err(
-            "[time] duration",
-            format!("the initial duration {duration} lies outside duration_bounds [{lo}, {hi}]"),
-        );
-    }
-    Ok((
+    // With `free = true` the duration is only the initial guess's: one
+    // outside the bounds is moved to the nearer bound, and said so.
+    let inside = duration.clamp(lo, hi);
+    let note = (inside != duration).then(|| {
+        format!(
+            "{}: [time] duration: the initial duration {duration} s lies outside \
+             duration_bounds [{lo}, {hi}]; the initial guess uses {inside} s",
+            cx.origin
+        )
+    });
+    Ok(TimeSection {
         nodes,
-        duration,
-        Some(FreeTime {
+        duration: inside,
+        free_time: Some(FreeTime {
             min_duration: lo,
             max_duration: hi,
             weight,
         }),
-    ))
+        note,
+    })
 }
 
 /// Parses an instance for a problem file described by `info`.
@@ -398,7 +426,12 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
         params.push((k.clone(), cx.number(&format!("[params] {k}"), v)?));
     }
     // [time]
-    let (nodes, duration, free_time) = parse_time(&cx, section("time")?, 2)?;
+    let TimeSection {
+        nodes,
+        duration,
+        free_time,
+        note,
+    } = parse_time(&cx, section("time")?, 2)?;
     // [start]
     let start = section("start")?;
     cx.only("start", start, &["q", "qdot"])?;
@@ -504,6 +537,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
         },
         settings,
         guess,
+        notes: note.into_iter().collect(),
     })
 }
 

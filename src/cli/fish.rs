@@ -239,6 +239,8 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
             r = again;
         }
     }
+    // What reading the file changed comes first among the warnings.
+    r.warnings.splice(0..0, inst.notes.iter().cloned());
     summary(&inst, &r);
     if let Some(p) = &a.out {
         write_file(

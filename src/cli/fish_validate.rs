@@ -40,6 +40,9 @@ fn to6(rows: &[Vec<f64>]) -> Vec<[f64; 6]> {
 /// Runs `dmoc fish validate`.
 pub fn run(a: ValidateArgs) -> Result<i32, CliError> {
     let inst = load(a.instance.as_deref())?;
+    for w in &inst.notes {
+        say!("warning: {w}");
+    }
     if a.nodes.iter().any(|&n| n < 4) {
         return Err(CliError(
             "--nodes: the inverse check needs at least 4 nodes".into(),

@@ -115,7 +115,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         )));
     }
     let sys = entry.build(&inst.params)?;
-    let mut warnings = Vec::new();
+    let mut warnings = inst.notes.clone();
     let result = match a.coarse_nodes {
         Some(n0) => {
             let (r, w) = continued(sys.as_ref(), &inst, guess, a.multistart, a.hops, n0)?;

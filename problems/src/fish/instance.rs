@@ -24,11 +24,12 @@
 //! `qdot` at the end the fixed-velocity file, `free = true` the time-free
 //! file. Every malformed value, unknown key, wrong length, NaN, non-positive
 //! semi-axis or duration, and inconsistent combination is an error naming
-//! the key.
+//! the key. A free duration's initial guess outside `duration_bounds` moves
+//! to the nearer bound, with a note ([`FishInstance::notes`]).
 
 use toml::{Table, Value};
 
-use dmoc_core::instance::{Fields, InstanceError, parse_time};
+use dmoc_core::instance::{Fields, InstanceError, TimeSection, parse_time};
 use dmoc_core::system::ParamOverride;
 use dmoc_core::transcription::Spec;
 
@@ -107,6 +108,9 @@ pub struct FishInstance {
     pub actuation: Actuation,
     /// The problem file it needs.
     pub variant: Variant,
+    /// What reading changed, as warnings for the user (see
+    /// [`TimeSection::note`](dmoc_core::instance::TimeSection::note)).
+    pub notes: Vec<String>,
 }
 
 impl FishInstance {
@@ -186,7 +190,12 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
     let body = Body::from_semi_axes(l).or_else(|e| cx.err("[body] semi_axes", e.to_string()))?;
     // [time]
     let time = table(&cx, &root, "time", true)?.expect("required");
-    let (nodes, duration, free_time) = parse_time(&cx, time, 3)?;
+    let TimeSection {
+        nodes,
+        duration,
+        free_time,
+        note,
+    } = parse_time(&cx, time, 3)?;
     let free = free_time.is_some();
     // [start]
     let start = table(&cx, &root, "start", true)?.expect("required");
@@ -351,6 +360,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
         spec,
         actuation,
         variant,
+        notes: note.into_iter().collect(),
     })
 }
 
@@ -426,13 +436,6 @@ mod tests {
             (
                 with("nodes = 40", "nodes = 40\ntime_weight = 1.0"),
                 "only meaningful with free = true",
-            ),
-            (
-                with(
-                    "nodes = 40",
-                    "nodes = 40\nfree = true\ntime_weight = 1.0\nduration_bounds = [0.7, 1.5]",
-                ),
-                "outside duration_bounds",
             ),
             (
                 with(q_end, "q = [-3.0, 1.5, 1.0, 0.6, 0.0]"),
@@ -511,10 +514,35 @@ mod tests {
         let i = parse(&free, "x").unwrap();
         assert_eq!(i.variant, Variant::TimeFree);
         assert_eq!(i.spec.free_time.unwrap().weight, 1.0e5);
+        assert!(i.notes.is_empty(), "{:?}", i.notes);
         let rua = with("mode = \"full\"", "mode = \"rua\"");
         assert_eq!(
             parse(&rua, "x").unwrap().spec.fixed_controls,
             vec![None, Some(0.0), None, None, None, Some(0.0)]
         );
+    }
+
+    #[test]
+    fn an_initial_duration_outside_its_bounds_moves_to_the_nearer_bound_and_says_so() {
+        // The reference duration 0.6333 s against bounds above and below it.
+        for (bounds, inside) in [("[0.7, 1.5]", 0.7), ("[0.2, 0.5]", 0.5)] {
+            let text = with(
+                "nodes = 40",
+                &format!("nodes = 40\nfree = true\ntime_weight = 1.0\nduration_bounds = {bounds}"),
+            );
+            let i = parse(&text, "b.toml").unwrap();
+            assert_eq!(i.spec.duration, inside);
+            let ft = i.spec.free_time.unwrap();
+            assert_eq!(ft.min_duration.max(ft.max_duration.min(0.6333)), inside);
+            assert_eq!(i.notes.len(), 1, "{:?}", i.notes);
+            let n = &i.notes[0];
+            assert!(n.starts_with("b.toml: [time] duration: "), "{n}");
+            assert!(
+                n.contains("0.6333") && n.contains(&format!("uses {inside} s")),
+                "{n}"
+            );
+        }
+        // A fixed duration is data, never moved; one inside the bounds is not moved either.
+        assert!(parse(REFERENCE_INSTANCE, "x").unwrap().notes.is_empty());
     }
 }

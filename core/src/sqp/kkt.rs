@@ -1043,17 +1043,23 @@ impl Kkt {
         debug_assert!(self.factored, "solve before a successful factorization");
         let rhs = b.to_vec();
         self.solve_raw(b);
-        let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let mut r = vec![0.0; b.len()];
-        let mut best = f64::INFINITY;
         let steps = if self.delta_c > 0.0 {
             refine.max(10)
         } else {
             refine
         };
+        self.refine(b, &rhs, steps);
+    }
+
+    /// Up to `steps` more steps of iterative refinement of `b ≈ K⁻¹ rhs`
+    /// against the matrix without `δ_c`, while the residual falls.
+    pub fn refine(&mut self, b: &mut [f64], rhs: &[f64], steps: usize) {
+        let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let mut r = vec![0.0; b.len()];
+        let mut best = f64::INFINITY;
         for _ in 0..steps {
             self.multiply_unregularized_c(b, &mut r);
-            for (ri, bi) in r.iter_mut().zip(&rhs) {
+            for (ri, bi) in r.iter_mut().zip(rhs) {
                 *ri = bi - *ri;
             }
             let res = norm(&r);
@@ -1181,6 +1187,25 @@ mod tests {
             .factor_with_inertia_control(&InertiaSettings::default())
             .unwrap();
         assert!(reg.delta_c > 0.0, "{reg:?}");
+    }
+
+    #[test]
+    fn refinement_corrects_a_poor_estimate_and_zero_steps_leave_it() {
+        let structure = two_variables(1);
+        let mut kkt = Kkt::new(2, 1, &structure).unwrap();
+        kkt.assemble(&[2.0, 0.0, 0.0, -1.0], &[1.0, 1.0], &[RowRole::Active; 3]);
+        kkt.factor_with_inertia_control(&InertiaSettings::default())
+            .unwrap();
+        let rhs = [0.0, 0.0, 1.0];
+        // A poor estimate (not the solution (−1, 2, 2)): untouched by zero steps.
+        let mut b = vec![0.5, 0.5, 0.0];
+        kkt.refine(&mut b, &rhs, 0);
+        assert_eq!(b, vec![0.5, 0.5, 0.0]);
+        // One step solves for the correction; the second finds nothing left.
+        kkt.refine(&mut b, &rhs, 2);
+        for (x, want) in b.iter().zip([-1.0, 2.0, 2.0]) {
+            assert!((x - want).abs() < 1e-14, "{b:?}");
+        }
     }
 
     #[test]

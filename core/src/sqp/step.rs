@@ -258,7 +258,19 @@ fn bordered_step(
         None => {
             kkt.assemble(&pt.hess, &pt.jac, &roles);
             let reg = kkt.factor_with_inertia_control(&settings.inertia)?;
+            let b = rhs.clone();
             kkt.solve(&mut rhs, 1);
+            // Rows that miss their linearization after one refinement step
+            // get more, when the matrix is not regularized in `δ_c` (its
+            // solves already refine ten times): a miss from round-off alone
+            // would send the step to the QP (see `ROW_REFINEMENT_STEPS`).
+            if reg.delta_c == 0.0 {
+                let mut jd = vec![0.0; m];
+                model.jac_mul(&pt.jac, &rhs[..n], &mut jd);
+                if !rows_hold(model, pt, ws, &jd) {
+                    kkt.refine(&mut rhs, &b, ROW_REFINEMENT_STEPS);
+                }
+            }
             reg
         }
     };
@@ -289,6 +301,15 @@ fn bordered_step(
         jd,
     })
 }
+
+/// More refinement steps for a factored working-set step whose rows miss
+/// their linearization by more than [`row_tolerance`] after the first. On
+/// the `eua` strike `p31_0_eua` (robustness generator, seed 31) 54 of its
+/// 1726 iterations were convexified QPs (10–25 ms each at N = 40 against
+/// 0.7 ms for a KKT step), 36 of them only because a solve of a
+/// well-posed set missed its rows by 1e-5 after one refinement; with two
+/// more steps 18 (BENCHMARKS.md, "Refinement before the QP").
+const ROW_REFINEMENT_STEPS: usize = 2;
 
 /// How far a working-set row may miss its linearization `c + J d = target`:
 /// about the solver's feasibility tolerance, or a hundredth of the row's current violation (an inexact

@@ -21,7 +21,12 @@ angles; targets within a few centimetres; durations 0.4-0.9 s; N = 40.
 1.2 rad (targets behind the fish), start angles up to 0.4 rad with roll and
 yaw rates, targets up to 6 cm away, durations 0.35-1.1 s, N in {20, 30, 40}
 (the free duration's weight 1e4, 1e5 or 3e5); there the cheapest strikes
-often pitch over towards the 84 degree bound.
+often pitch over towards the 84 degree bound. `--spread exotic` draws the
+combinations neither draws: any actuation (`full`, `rua`, `eua` or one of
+seven masks) with every kind, a head-only terminal with a prescribed final
+velocity half the time, free durations with random bounds (the initial
+duration may lie outside them), N from 3 to 60, bodies of 2.5-7 cm, starts
+off the origin turning in all three angles.
 """
 
 import argparse
@@ -59,6 +64,48 @@ def wide_instance(rng, kind):
     nodes = rng.choice([20, 30, 40])
     weight = rng.choice([1e4, 1e5, 3e5]) if kind == "free" else None
     return render(rng, kind, axes, duration, nodes, weight, q0, qd0, qf)
+
+
+MASKS = [[True, False, True, True, True, False], [False, True, True, False, True, True],
+         [True, True, True, False, True, True], [True, False, True, False, True, True],
+         [True, True, True, True, False, True], [True, True, False, True, True, True],
+         [True, True, True, True, True, False]]
+
+
+def exotic_instance(rng, kind):
+    """A draw of `--spread exotic`: the kind's terminal, any actuation."""
+    axes = [rng.uniform(2.5, 7.0), rng.uniform(0.25, 0.8), rng.uniform(0.5, 1.5)]
+    q0 = [rng.uniform(-1, 1) for _ in range(3)] + [rng.uniform(-0.4, 0.4),
+                                                   rng.uniform(-0.6, 0.6), rng.uniform(-0.4, 0.4)]
+    qd0 = [rng.uniform(-2, 14), rng.uniform(-2, 2), rng.uniform(-3, 2)] + [
+        rng.uniform(-1, 1) for _ in range(3)]
+    qf = [q0[0] + rng.uniform(-6, 4), q0[1] + rng.uniform(-4, 4), q0[2] + rng.uniform(-2, 3),
+          rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0), rng.uniform(-2.5, 2.5)]
+    duration = rng.uniform(0.3, 1.2)
+    nodes = rng.choice([3, 4, 5, 8, 12, 25, 40, 60])
+    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = {nodes}\n"
+    if kind == "free":
+        lo = rng.uniform(0.1, 0.6)
+        hi = lo + rng.uniform(0.05, 1.0)
+        weight = rng.choice([1e3, 1e4, 1e5, 1e6])
+        text += f"free = true\ntime_weight = {weight}\nduration_bounds = [{lo}, {hi}]\n"
+    text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
+    if kind == "nose":
+        text += f"nose = [{qf[0] + axes[0]}, {qf[1]}, {qf[2]}]\n"
+    else:
+        text += f"q = {qf}\n"
+    if kind == "qdot" or (kind == "nose" and rng.random() < 0.5):
+        qdf = [rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(5)]
+        text += f"qdot = {qdf}\n"
+    act = kind if kind in ("rua", "eua") else rng.choice(["full", "rua", "eua", "mask"])
+    if act == "mask":
+        text += f"[actuation]\nmask = {str(rng.choice(MASKS)).lower()}\n"
+    else:
+        text += f'[actuation]\nmode = "{act}"\n'
+    return text
+
+
+DRAWS = {"paper": instance, "wide": wide_instance, "exotic": exotic_instance}
 
 
 def render(rng, kind, axes, duration, nodes, weight, q0, qd0, qf):
@@ -103,7 +150,7 @@ def main():
                                                      "../../target/release/dmoc"))
     ap.add_argument("--wide", type=int, default=40,
                     help="starts of the wide multistart (12 shaped, the rest random)")
-    ap.add_argument("--spread", choices=["paper", "wide"], default="paper",
+    ap.add_argument("--spread", choices=sorted(DRAWS), default="paper",
                     help="the instances' distribution (see above)")
     ap.add_argument("--args", default="",
                     help="more arguments for both solves, e.g. \"--nodes 80\"")
@@ -122,7 +169,7 @@ def main():
         print(f"{'instance':>12} {'default':>34} {wide:>34}  flag", flush=True)
         for i in range(a.count):
             for kind in kinds:
-                text = (wide_instance if a.spread == "wide" else instance)(rng, kind)
+                text = DRAWS[a.spread](rng, kind)
                 path = os.path.join(tmp, f"{a.seed}_{i}_{kind}.toml")
                 with open(path, "w") as f:
                     f.write(text)

@@ -20,7 +20,7 @@ each with `dmoc fish strike` and checks it (exit status non-zero if one
 violates the spec or ends not optimal):
 
     cargo build --release
-    problems/benches/spec_check.py --sweep --seed 1 --count 2 [--spread wide]
+    problems/benches/spec_check.py --sweep --seed 1 --count 2 [--spread wide|exotic]
 
 Checked, as the spec states them: the grid `t_n = t_0 + n h` with
 `(N-1) h` the fixed duration or inside the time-free bounds; `q_0 = q_I`;
@@ -295,7 +295,7 @@ def sweep(args):
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import robustness  # the instance generator of the robustness sweep
 
-    draw = robustness.wide_instance if args.spread == "wide" else robustness.instance
+    draw = robustness.DRAWS[args.spread]
     rng = random.Random(args.seed)
     extra = args.args.split()
     # The check needs the --nodes and --mode the strikes are solved with.
@@ -357,7 +357,8 @@ def main():
     ap.add_argument("--sweep", action="store_true", help="draw, solve and check random instances")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--count", type=int, default=1, help="instances of every kind (sweep)")
-    ap.add_argument("--spread", choices=["paper", "wide"], default="paper")
+    ap.add_argument("--spread", choices=["exotic", "paper", "wide"], default="paper",
+                    help="the instances' distribution (robustness.py)")
     ap.add_argument("--binary",
                     default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                          "../../target/release/dmoc"),

@@ -3,7 +3,8 @@
 //! 1. **Working-set KKT step.** With the working set `W` of the last
 //!    iteration (equalities, the inequalities and bounds believed active),
 //!    solve the equality-constrained QP by one sparse `LDLᵀ` of the KKT matrix
-//!    with inertia control ([`super::kkt`]). If the step keeps every other
+//!    with inertia control ([`super::kkt`]; rows that miss after one
+//!    refinement step get two more). If the step keeps every other
 //!    linearized inequality and bound, and the multipliers of `W` have the
 //!    right signs, it solves the full QP: take it.
 //! 2. **Primal active-set solve.** If only bounds or inequalities outside

@@ -396,8 +396,21 @@ fn solve_warns_of_an_under_resolved_optimum_and_continues_in_n() {
     );
     let v = coarse.json();
     let warnings = v["warnings"].as_array().expect("a warnings list");
-    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert_eq!(warnings.len(), 3, "{warnings:?}");
     assert!(num(&v, "objective") < 40.0, "{}", v["objective"]);
+    // The resolution check measures it: refined on 23 nodes the optimum
+    // costs far more (the zigzag does not survive a finer grid).
+    assert!(
+        r.stdout
+            .contains("warning: the optimum is under-resolved at N = 12: refined at N = 23"),
+        "{}",
+        r.stdout
+    );
+    let check = &v["resolution"];
+    assert_eq!(check["resolved"], false, "{check}");
+    assert_eq!(check["fine_nodes"], 23, "{check}");
+    assert!(num(check, "relative_change") > 0.3, "{check}");
+    assert_eq!(num(check, "objective"), num(&v, "objective"), "{check}");
     // Continuation: four starts at N = 40, the two optima refined at 80 and 160.
     let fine = TempFile::new("C.json");
     let r = dmoc(&[
@@ -428,6 +441,8 @@ fn solve_warns_of_an_under_resolved_optimum_and_continues_in_n() {
     assert_eq!(v["status"], "optimal");
     assert_eq!(v["t"].as_array().map(Vec::len), Some(160));
     assert_eq!(v["warnings"].as_array().map(Vec::len), Some(0));
+    assert_eq!(v["resolution"]["resolved"], true, "{}", v["resolution"]);
+    assert_eq!(v["resolution"]["fine_nodes"], 319, "{}", v["resolution"]);
     // The quadratic branch at N = 160 (a single solve from the quadratic
     // guess reaches it too: 19.473119).
     assert!(
@@ -903,6 +918,33 @@ fn fish_strike_by_default_reaches_the_best_known_optimum() {
     let cost = num(&v, "cost");
     println!("default multistart: cost {cost:.6}");
     assert!((cost - 43745.18).abs() < 0.01, "cost {cost}");
+    // The resolution check refined it on 79 nodes: the same branch, 0.08 %
+    // cheaper (second order: `dmoc fish validate` has 43708.91 at N = 80).
+    let check = &v["resolution"];
+    assert_eq!(check["resolved"], true, "{check}");
+    assert_eq!(check["status"], "optimal", "{check}");
+    assert_eq!(check["fine_nodes"], 79, "{check}");
+    let change = num(check, "relative_change");
+    assert!((-0.0009..-0.0007).contains(&change), "{check}");
+    assert_eq!(numbers(&check["largest_change"]).len(), 6, "{check}");
+    assert!(
+        r.stdout
+            .contains("resolution check: refined at N = 79, optimal after"),
+        "{}",
+        r.stdout
+    );
+    assert!(!r.stdout.contains("warning"), "{}", r.stdout);
+    // Skipped on request.
+    let r = dmoc(&[
+        "fish",
+        "strike",
+        "--no-resolution-check",
+        "--out",
+        json.arg(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    assert!(json.json()["resolution"].is_null());
+    assert!(!r.stdout.contains("resolution check"), "{}", r.stdout);
 }
 
 #[test]

@@ -580,6 +580,56 @@ fn the_cost_converges_at_second_order_along_one_branch() {
     }
 }
 
+#[test]
+fn the_resolution_check_refines_along_the_branch_at_second_order_and_flags_a_coarse_grid() {
+    let inst = reference();
+    let best = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
+    let mut changes = Vec::new();
+    for n in [5usize, 10, 20, 40] {
+        let level = inst.with_nodes(n);
+        let mut r = solve_from(&level, Starts::Trajectory(as_guess(&best)));
+        solve::check_resolution(&level, &mut r, &Settings::default()).unwrap();
+        let c = r.resolution.clone().expect("an optimum is checked");
+        assert_eq!((c.nodes, c.fine_nodes), (n, 2 * n - 1));
+        assert_eq!(c.status, Status::Optimal, "N = {n}");
+        // The refinement is the optimum of the finer grid on the same
+        // branch: a plain solve there from the coarse trajectory (no
+        // multipliers) reaches the same objective.
+        let fine = solve_from(
+            &inst.with_nodes(2 * n - 1),
+            Starts::Trajectory(as_guess(&r)),
+        );
+        assert!(
+            (fine.best.objective - c.fine_objective).abs() <= 1e-6 * c.fine_objective,
+            "N = {n}: {} against {}",
+            fine.best.objective,
+            c.fine_objective
+        );
+        let expected = (c.fine_objective - r.best.objective) / r.best.objective;
+        assert!((c.relative_change - expected).abs() <= 1e-12);
+        // Only an optimum found wanting is warned about, and then by the
+        // check; a resolved one loses the trajectory's signs.
+        match c.warning() {
+            Some(w) => assert!(!c.resolved && r.warnings.contains(&w), "N = {n}"),
+            None => assert!(
+                c.resolved && r.warnings.is_empty(),
+                "N = {n}: {:?}",
+                r.warnings
+            ),
+        }
+        changes.push((n, c.relative_change, c.resolved));
+    }
+    eprintln!("(N, relative change, resolved): {changes:?}");
+    // Second order: the change shrinks by about 4 per halving of h.
+    for w in changes[1..].windows(2) {
+        let ratio = w[0].1 / w[1].1;
+        assert!((3.5..4.7).contains(&ratio), "{w:?}: ratio {ratio}");
+    }
+    // Five nodes are too few for the reference strike; 10 and more suffice.
+    assert!(!changes[0].2 && changes[0].1.abs() > dmoc::resolution::RESOLVED_CHANGE);
+    assert!(changes[1..].iter().all(|c| c.2));
+}
+
 /// A random `eua` instance on which the KKT's tiny-pivot test (then at
 /// `1e-14 · max|K|`) took the small Schur complements of the yaw rows for
 /// zero: six of its eleven default starts crept on convexified QP steps to

@@ -24,6 +24,7 @@ pub mod nlp;
 pub mod ocp;
 pub mod plot;
 pub mod random;
+pub mod resolution;
 pub mod rotation;
 pub mod scalar;
 pub mod sqp;

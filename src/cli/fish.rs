@@ -73,6 +73,12 @@ pub struct StrikeArgs {
     /// grids twice as fine at a time).
     #[arg(long)]
     no_continuation: bool,
+    /// Skip the resolution check: by default the optimum is refined once on
+    /// 2N − 1 nodes (at most 50 iterations, from its trajectory and
+    /// multipliers) and called under-resolved, with a warning, when its
+    /// objective moves by more than 2 % or the refinement does not converge.
+    #[arg(long)]
+    no_resolution_check: bool,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -239,6 +245,9 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
             r = again;
         }
     }
+    if !a.no_resolution_check {
+        solve::check_resolution(&inst, &mut r, &settings)?;
+    }
     // What reading the file changed comes first among the warnings.
     r.warnings.splice(0..0, inst.notes.iter().cloned());
     summary(&inst, &r);
@@ -330,6 +339,9 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
         b.primal_infeasibility,
         b.dual_infeasibility
     );
+    if let Some(c) = &r.resolution {
+        say!("  {} ({:.1} ms)", c.summary(), 1e3 * c.seconds);
+    }
     for w in &r.warnings {
         say!("  warning: {w}");
     }

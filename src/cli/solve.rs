@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use dmoc::basin_hopping::{self, Hopping};
 use dmoc::multistart::MAX_STARTS;
 use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};
+use dmoc::resolution::{self, ResolutionCheck};
 use dmoc::sqp::Status;
 use dmoc::transcription::{Dmoc, Guess, MAX_NODES};
 use dmoc::{continuation, multistart};
@@ -60,6 +61,12 @@ pub struct Args {
     /// and multipliers, at most 50 iterations). At least 3, below N.
     #[arg(long)]
     coarse_nodes: Option<usize>,
+    /// Skip the resolution check: by default the optimum is refined once on
+    /// 2N − 1 nodes (at most 50 iterations, from its trajectory and
+    /// multipliers) and called under-resolved, with a warning, when its
+    /// objective moves by more than 2 % or the refinement does not converge.
+    #[arg(long)]
+    no_resolution_check: bool,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -130,7 +137,30 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         )?,
         None => best_of_starts(sys.as_ref(), &inst, guess, a.multistart, a.hops)?,
     };
-    warnings.extend(ocp::resolution_warnings(&result));
+    let check = if a.no_resolution_check
+        || result.status != Status::Optimal
+        || resolution::fine_nodes(inst.spec.nodes).is_none()
+    {
+        None
+    } else {
+        let c = resolution::check(
+            sys.as_ref(),
+            &inst.spec,
+            &inst.settings,
+            &result,
+            |fine, layout, name, r| -> Result<_, OcpError> {
+                Ok(continuation::refinement_start(fine, layout, name, r))
+            },
+        )?;
+        Some(c)
+    };
+    // The trajectory's signs of under-resolution, unless the check found
+    // the optimum resolved (the measurement supersedes them); then the
+    // check's own warning.
+    if !check.as_ref().is_some_and(|c| c.resolved) {
+        warnings.extend(ocp::resolution_warnings(&result));
+    }
+    warnings.extend(check.as_ref().and_then(ResolutionCheck::warning));
     say!(
         "{}: {} after {} iterations in {:.4} s; objective {:.10e}; primal infeasibility {:.2e}, KKT error {:.2e}",
         a.problem,
@@ -144,6 +174,9 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     if result.status != Status::Optimal {
         say!("  {}", result.message);
     }
+    if let Some(c) = &check {
+        say!("  {} ({:.1} ms)", c.summary(), 1e3 * c.seconds);
+    }
     for w in &warnings {
         say!("  warning: {w}");
     }
@@ -151,6 +184,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         let out = Output {
             result: &result,
             warnings: &warnings,
+            resolution: check.as_ref(),
         };
         let text = serde_json::to_string_pretty(&out).map_err(|e| CliError(e.to_string()))?;
         write_file(p, &text)?;
@@ -174,8 +208,11 @@ pub fn run(a: Args) -> Result<i32, CliError> {
 struct Output<'a> {
     #[serde(flatten)]
     result: &'a OcpResult,
-    /// Under-resolution (see [`ocp::resolution_warnings`]) and continuation warnings.
+    /// Under-resolution (see [`ocp::resolution_warnings`] and
+    /// [`resolution::check`]) and continuation warnings.
     warnings: &'a [String],
+    /// The resolution check, if it ran.
+    resolution: Option<&'a ResolutionCheck>,
 }
 
 /// The multistart of `dmoc solve`: its best optimum (else its least

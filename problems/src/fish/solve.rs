@@ -27,10 +27,11 @@ use dmoc_core::Real;
 use dmoc_core::basin_hopping::{self, Hopping, Round};
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
+use dmoc_core::resolution::{self, ResolutionCheck};
 use dmoc_core::rotation::euler_xyz;
 use dmoc_core::sqp::{Settings, Start, Status};
 use dmoc_core::system::{Problem, ProblemError, System};
-use dmoc_core::transcription::{Dmoc, Guess, TranscriptionError};
+use dmoc_core::transcription::{Dmoc, Guess, Layout, TranscriptionError};
 use rayon::prelude::*;
 
 use super::instance::{Actuation, FishInstance, Variant};
@@ -279,6 +280,8 @@ pub struct StrikeResult {
     pub hop_rounds: Vec<Round>,
     /// How many of `starts` are hops (`hop-R.J`): its last ones.
     pub hops: usize,
+    /// The resolution check of the best optimum ([`check_resolution`]), if it ran.
+    pub resolution: Option<ResolutionCheck>,
 }
 
 /// The problem file's system for the instance's variant.
@@ -774,24 +777,35 @@ fn continuation(
             let level = inst.with_nodes(nlp.layout().nodes);
             named_starts(&level, nlp, &Starts::Multistart(k), settings)
         },
-        // The coarse multipliers come along: started with zero multipliers
-        // (`H_qq = 0`) a head-only refinement to N = 320 failed at its first
-        // step, and others took up to the iteration limit instead of 5–8
-        // iterations (BENCHMARKS.md, "Continuation in N").
-        |fine, coarse_layout, name, r| {
-            let level = inst.with_nodes(fine.layout().nodes);
-            let mut start = trajectory_start(&level, fine, name, &TrajectoryGuess::of(r), false)?;
-            if let StartPoint::Point(p) = &mut start.start {
-                p.lambda = fine.layout().carry_multipliers(coarse_layout, &r.lambda);
-            }
-            Ok(start)
-        },
+        |fine, coarse_layout, name, r| refinement_start(inst, fine, coarse_layout, name, r),
         hopping,
     )?;
     let mut r = report(inst, c.last, t0)?;
     r.warnings.extend(c.warnings);
     r.hop_rounds = c.hop_rounds;
     Ok(r)
+}
+
+/// The start on the finer grid `fine` from `r`, an optimum of `inst` on
+/// `coarse_layout`: its trajectory resampled and its multipliers carried.
+///
+/// The coarse multipliers come along: started with zero multipliers
+/// (`H_qq = 0`) a head-only refinement to N = 320 failed at its first step,
+/// and others took up to the iteration limit instead of 5–8 iterations
+/// (BENCHMARKS.md, "Continuation in N").
+fn refinement_start(
+    inst: &FishInstance,
+    fine: &Dmoc<'_>,
+    coarse_layout: &Layout,
+    name: &str,
+    r: &OcpResult,
+) -> Result<NamedStart, FishError> {
+    let level = inst.with_nodes(fine.layout().nodes);
+    let mut start = trajectory_start(&level, fine, name, &TrajectoryGuess::of(r), false)?;
+    if let StartPoint::Point(p) = &mut start.start {
+        p.lambda = fine.layout().carry_multipliers(coarse_layout, &r.lambda);
+    }
+    Ok(start)
 }
 
 /// Every start of `starts` solved, in parallel.
@@ -891,8 +905,44 @@ fn record(
         warnings,
         hop_rounds: Vec::new(),
         hops: 0,
+        resolution: None,
         best,
     }
+}
+
+/// Checks the resolution of `r`'s optimum ([`dmoc_core::resolution`]): refined
+/// on `2N − 1` nodes from its trajectory and multipliers, like a step of
+/// [`continuation`]. Records the check in `r.resolution` and, when the
+/// optimum is not resolved, its warning in `r.warnings`; when it is, drops
+/// the trajectory's signs of under-resolution from them
+/// ([`ocp::resolution_warnings`], which the measurement supersedes). Does nothing to a
+/// result that is not optimal or whose finer grid would exceed the node limit.
+pub fn check_resolution(
+    inst: &FishInstance,
+    r: &mut StrikeResult,
+    settings: &Settings,
+) -> Result<(), FishError> {
+    if r.best.status != Status::Optimal || resolution::fine_nodes(inst.spec.nodes).is_none() {
+        return Ok(());
+    }
+    let sys = build_system(inst)?;
+    let check = resolution::check(
+        sys.as_ref(),
+        &inst.spec,
+        settings,
+        &r.best,
+        |fine, coarse_layout, name, best| refinement_start(inst, fine, coarse_layout, name, best),
+    )?;
+    match check.warning() {
+        Some(w) => r.warnings.push(w),
+        // The measurement supersedes the trajectory's signs.
+        None => {
+            let signs = ocp::resolution_warnings(&r.best);
+            r.warnings.retain(|w| !signs.contains(w));
+        }
+    }
+    r.resolution = Some(check);
+    Ok(())
 }
 
 #[cfg(test)]

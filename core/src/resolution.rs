@@ -1,0 +1,240 @@
+//! The resolution check: an optimum refined on a grid twice as fine, and
+//! its objective compared.
+//!
+//! The midpoint rule's cost converges at second order in `h`, so from `N`
+//! nodes to `2N − 1` (half the step) the objective of a resolved optimum
+//! moves by about three quarters of its own discretization error — on the
+//! fish reference strike 0.08 % at `N = 40`, 1.5 % at `N = 10`. An optimum
+//! that is an artefact of the grid (a joint swinging radians in one step,
+//! an Euler-angle pair spun through the pitch bound) moves by much more, or
+//! its branch does not carry to the finer grid at all: the refinement then
+//! wanders off and ends at [`REFINE_ITERATIONS`]. The check is that
+//! refinement — from the optimum's trajectory resampled, with its
+//! multipliers, like a step of continuation in `N` — and its verdict:
+//! resolved when the refinement is optimal and the objective moved by at
+//! most [`RESOLVED_CHANGE`].
+//!
+//! [`crate::ocp::resolution_warnings`] holds the cheap signs read off the
+//! trajectory alone (one step carrying a third of a coordinate's motion, a
+//! zigzag); they miss artefacts whose coordinates swing several times. What
+//! does not live here: continuation itself ([`crate::continuation`]).
+
+use crate::continuation::REFINE_ITERATIONS;
+use crate::multistart::NamedStart;
+use crate::ocp::{self, OcpError, OcpResult};
+use crate::sqp::{Settings, Status};
+use crate::system::System;
+use crate::transcription::{Dmoc, Layout, MAX_NODES, Spec};
+
+/// The largest relative change of the objective from `N` to `2N − 1` nodes
+/// of an optimum called resolved: 2 %.
+///
+/// On 30 random fish strikes of every kind the defaults' optima moved by
+/// 0.03–0.65 % at `N = 40` (one head-only strike 1.5 %); optima the
+/// trajectory signs flagged, and strikes on 20–30 nodes, by 2.4–21 %
+/// (BENCHMARKS.md, "The resolution check").
+pub const RESOLVED_CHANGE: f64 = 0.02;
+
+/// The grid a resolution check refines an `N`-node optimum on: `2N − 1`
+/// nodes (half the step, the old nodes among the new), or `None` above
+/// [`MAX_NODES`].
+pub fn fine_nodes(nodes: usize) -> Option<usize> {
+    let fine = (2 * nodes).checked_sub(1)?;
+    (nodes >= 2 && fine <= MAX_NODES).then_some(fine)
+}
+
+/// The outcome of a resolution check.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ResolutionCheck {
+    /// `N` of the optimum checked.
+    pub nodes: usize,
+    /// The finer grid's node count, `2N − 1`.
+    pub fine_nodes: usize,
+    /// How the refinement ended.
+    pub status: Status,
+    /// The optimum's objective on its own grid.
+    pub objective: f64,
+    /// The refinement's objective on the finer grid.
+    pub fine_objective: f64,
+    /// `(fine_objective − objective) / |objective|`.
+    pub relative_change: f64,
+    /// The largest change of every coordinate between the two trajectories
+    /// at the nodes they share (node `k` of the optimum, `2k` of the refinement).
+    pub largest_change: Vec<f64>,
+    /// The refinement's iterations.
+    pub iterations: usize,
+    /// Its wall-clock seconds.
+    pub seconds: f64,
+    /// Whether the optimum is resolved: the refinement optimal and
+    /// `|relative_change| ≤` [`RESOLVED_CHANGE`].
+    pub resolved: bool,
+}
+
+impl ResolutionCheck {
+    /// One line for a summary: what the refinement found.
+    pub fn summary(&self) -> String {
+        format!(
+            "resolution check: refined at N = {}, {} after {} iterations, objective {:.6} ({:+.3} %): {}",
+            self.fine_nodes,
+            self.status,
+            self.iterations,
+            self.fine_objective,
+            100.0 * self.relative_change,
+            if self.resolved {
+                "resolved"
+            } else {
+                "under-resolved"
+            }
+        )
+    }
+
+    /// The warning of an optimum that is not resolved, if it is not.
+    pub fn warning(&self) -> Option<String> {
+        if self.resolved {
+            return None;
+        }
+        Some(if self.status == Status::Optimal {
+            format!(
+                "the optimum is under-resolved at N = {}: refined at N = {} its objective moves by {:+.2} % \
+                 (to {:.6}; a resolved optimum moves by at most {} %); solve it at more nodes",
+                self.nodes,
+                self.fine_nodes,
+                100.0 * self.relative_change,
+                self.fine_objective,
+                100.0 * RESOLVED_CHANGE
+            )
+        } else {
+            format!(
+                "the optimum at N = {} does not carry to a finer grid: its refinement at N = {} ended {} \
+                 after {} iterations (objective {:.6}, {:+.2} %); it may be an artefact of the grid — solve it at more nodes",
+                self.nodes,
+                self.fine_nodes,
+                self.status,
+                self.iterations,
+                self.fine_objective,
+                100.0 * self.relative_change
+            )
+        })
+    }
+}
+
+/// Checks the resolution of `best`, an optimum of `spec` (on `spec.nodes`
+/// nodes, [`fine_nodes`] defined): refines it on `2N − 1` nodes with
+/// `settings`, at most [`REFINE_ITERATIONS`] iterations, from the start
+/// `refinement(fine, coarse_layout, name, best)` builds (for most problems
+/// [`crate::continuation::refinement_start`]).
+///
+/// Fails on bad data only; a refinement that does not converge is a verdict.
+pub fn check<E: From<OcpError>>(
+    sys: &dyn System,
+    spec: &Spec,
+    settings: &Settings,
+    best: &OcpResult,
+    refinement: impl Fn(&Dmoc<'_>, &Layout, &str, &OcpResult) -> Result<NamedStart, E>,
+) -> Result<ResolutionCheck, E> {
+    let t0 = std::time::Instant::now();
+    let Some(fine_n) = fine_nodes(spec.nodes) else {
+        return Err(OcpError::Continuation(format!(
+            "a resolution check of N = {} would need {} nodes, more than {MAX_NODES}",
+            spec.nodes,
+            (2 * spec.nodes).saturating_sub(1)
+        ))
+        .into());
+    };
+    let coarse = Dmoc::new(sys, spec.clone()).map_err(OcpError::from)?;
+    let coarse_layout = coarse.layout().clone();
+    drop(coarse);
+    let fine_spec = Spec {
+        nodes: fine_n,
+        ..spec.clone()
+    };
+    let fine = Dmoc::new(sys, fine_spec.clone()).map_err(OcpError::from)?;
+    let start = refinement(&fine, &coarse_layout, "resolution check", best)?;
+    drop(fine);
+    let refine = Settings {
+        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
+        verbose: false,
+        ..settings.clone()
+    };
+    let r = ocp::solve(sys, &fine_spec, &refine, &start.start)?;
+    let relative_change =
+        (r.objective - best.objective) / best.objective.abs().max(f64::MIN_POSITIVE);
+    let dims = best.q.first().map_or(0, Vec::len);
+    let largest_change = (0..dims)
+        .map(|i| {
+            best.q
+                .iter()
+                .zip(r.q.iter().step_by(2))
+                .map(|(a, b)| (a[i] - b[i]).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let resolved = r.status == Status::Optimal && relative_change.abs() <= RESOLVED_CHANGE;
+    Ok(ResolutionCheck {
+        nodes: spec.nodes,
+        fine_nodes: fine_n,
+        status: r.status,
+        objective: best.objective,
+        fine_objective: r.objective,
+        relative_change,
+        largest_change,
+        iterations: r.iterations,
+        seconds: t0.elapsed().as_secs_f64(),
+        resolved,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_finer_grid_halves_the_step_and_respects_the_node_limit() {
+        assert_eq!(fine_nodes(40), Some(79));
+        assert_eq!(fine_nodes(3), Some(5));
+        let top = MAX_NODES.div_ceil(2);
+        assert_eq!(fine_nodes(top), Some(2 * top - 1));
+        assert!(2 * top - 1 <= MAX_NODES);
+        assert_eq!(fine_nodes(top + 1), None);
+        assert_eq!(fine_nodes(1), None);
+        assert_eq!(fine_nodes(0), None);
+    }
+
+    fn verdict(status: Status, change: f64) -> ResolutionCheck {
+        ResolutionCheck {
+            nodes: 40,
+            fine_nodes: 79,
+            status,
+            objective: 100.0,
+            fine_objective: 100.0 * (1.0 + change),
+            relative_change: change,
+            largest_change: vec![0.0],
+            iterations: 4,
+            seconds: 0.0,
+            resolved: status == Status::Optimal && change.abs() <= RESOLVED_CHANGE,
+        }
+    }
+
+    #[test]
+    fn a_warning_names_the_grids_and_the_change_and_only_when_not_resolved() {
+        assert_eq!(verdict(Status::Optimal, -0.001).warning(), None);
+        let moved = verdict(Status::Optimal, 0.109).warning().expect("moved");
+        assert!(
+            moved.contains("N = 40") && moved.contains("N = 79"),
+            "{moved}"
+        );
+        assert!(moved.contains("+10.90 %"), "{moved}");
+        let lost = verdict(Status::IterationLimit, 0.0)
+            .warning()
+            .expect("lost");
+        assert!(
+            lost.contains("does not carry") && lost.contains("iteration"),
+            "{lost}"
+        );
+        assert!(
+            verdict(Status::Optimal, 0.05)
+                .summary()
+                .ends_with("under-resolved")
+        );
+    }
+}

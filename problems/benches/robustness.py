@@ -7,7 +7,10 @@ default multistart and with a wider one (`--multistart K`, default 40: the twelv
 shaped starts and K - 10 seeded random ones), and reports per instance both
 statuses, both costs, how many starts reached the best, and the time. An
 instance is flagged `MISSED` when the wide multistart found a cheaper optimum
-than the default, `NOT-OPTIMAL` when the default ended without an optimum.
+than the default, `NOT-OPTIMAL` when the default ended without an optimum;
+`cheaper ... but under-resolved` when the wide optimum is cheaper but fails the
+resolution check of `dmoc fish strike` (an artefact of the grid, not counted
+as a miss), `under-resolved` when the default's own optimum fails it.
 Writes a CSV next to the table.
 
     cargo build --release
@@ -135,10 +138,12 @@ def solve(binary, path, extra):
     try:
         with open(out) as f:
             r = json.load(f)
-        return r["status"], r["objective"], r["reached_best"], len(r["starts"]), wall
+        check = r.get("resolution") or {}
+        return (r["status"], r["objective"], r["reached_best"], len(r["starts"]), wall,
+                check.get("resolved"))
     except (OSError, ValueError, KeyError):
         last = (p.stderr.strip().splitlines() or ["no output"])[-1]
-        return f"error: {last[:80]}", float("nan"), 0, 0, wall
+        return f"error: {last[:80]}", float("nan"), 0, 0, wall, None
 
 
 def main():
@@ -181,6 +186,12 @@ def main():
                     flag = "NOT-OPTIMAL"
                 elif t[0] == "optimal" and t[1] < d[1] * (1 - 1e-6):
                     flag = f"MISSED by {100 * (d[1] / t[1] - 1):.1f} %"
+                    if t[5] is False:
+                        # The cheaper optimum fails the resolution check: an
+                        # artefact of the grid, not a miss of the default.
+                        flag = f"cheaper by {100 * (d[1] / t[1] - 1):.1f} % but under-resolved"
+                elif d[5] is False:
+                    flag = "under-resolved"
                 name = f"{a.seed}_{i}_{kind}"
                 print(f"{name:>12} {d[0]:>10} {d[1]:14.4f} {d[2]:>2}/{d[3]:<2} {d[4]:5.2f}s"
                       f" {t[0]:>10} {t[1]:14.4f} {t[2]:>2}/{t[3]:<2} {t[4]:5.2f}s  {flag}", flush=True)
@@ -188,14 +199,16 @@ def main():
                                  default_objective=d[1], default_reached=d[2],
                                  default_starts=d[3], default_seconds=round(d[4], 3),
                                  wide_status=t[0], wide_objective=t[1], wide_reached=t[2],
-                                 wide_starts=t[3], wide_seconds=round(t[4], 3), flag=flag,
+                                 wide_starts=t[3], wide_seconds=round(t[4], 3),
+                                 default_resolved=d[5], wide_resolved=t[5], flag=flag,
                                  toml=text))
     with open(a.out, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
-    missed = sum(1 for r in rows if r["flag"])
-    print(f"{len(rows)} instances, {missed} flagged; table in {a.out}")
+    missed = sum(1 for r in rows if r["flag"].startswith("MISSED"))
+    flagged = sum(1 for r in rows if r["flag"])
+    print(f"{len(rows)} instances, {missed} missed, {flagged} flagged; table in {a.out}")
     return 1 if any(r["flag"] == "NOT-OPTIMAL" for r in rows) else 0
 
 

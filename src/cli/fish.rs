@@ -245,8 +245,12 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
             r = again;
         }
     }
-    if !a.no_resolution_check {
-        solve::check_resolution(&inst, &mut r, &settings)?;
+    // A check that cannot run costs the solve nothing but a warning.
+    if !a.no_resolution_check
+        && let Err(e) = solve::check_resolution(&inst, &mut r, &settings)
+    {
+        r.warnings
+            .push(format!("the resolution check could not run: {e}"));
     }
     // What reading the file changed comes first among the warnings.
     r.warnings.splice(0..0, inst.notes.iter().cloned());

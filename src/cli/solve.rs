@@ -143,7 +143,8 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     {
         None
     } else {
-        let c = resolution::check(
+        // A check that cannot run costs the solve nothing but a warning.
+        resolution::check(
             sys.as_ref(),
             &inst.spec,
             &inst.settings,
@@ -151,8 +152,9 @@ pub fn run(a: Args) -> Result<i32, CliError> {
             |fine, layout, name, r| -> Result<_, OcpError> {
                 Ok(continuation::refinement_start(fine, layout, name, r))
             },
-        )?;
-        Some(c)
+        )
+        .map_err(|e| warnings.push(format!("the resolution check could not run: {e}")))
+        .ok()
     };
     // The trajectory's signs of under-resolution, unless the check found
     // the optimum resolved (the measurement supersedes them); then the

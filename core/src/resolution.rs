@@ -8,7 +8,7 @@
 //! that is an artefact of the grid (a joint swinging radians in one step,
 //! an Euler-angle pair spun through the pitch bound) moves by much more, or
 //! its branch does not carry to the finer grid at all: the refinement then
-//! wanders off and ends at [`REFINE_ITERATIONS`]. The check is that
+//! wanders off and ends at the iteration limit. The check is that
 //! refinement — from the optimum's trajectory resampled, with its
 //! multipliers, like a step of continuation in `N` — and its verdict:
 //! resolved when the refinement is optimal and the objective moved by at
@@ -19,7 +19,6 @@
 //! zigzag); they miss artefacts whose coordinates swing several times. What
 //! does not live here: continuation itself ([`crate::continuation`]).
 
-use crate::continuation::REFINE_ITERATIONS;
 use crate::multistart::NamedStart;
 use crate::ocp::{self, OcpError, OcpResult};
 use crate::sqp::{Settings, Status};
@@ -34,6 +33,14 @@ use crate::transcription::{Dmoc, Layout, MAX_NODES, Spec};
 /// trajectory signs flagged, and strikes on 20–30 nodes, by 2.4–21 %
 /// (BENCHMARKS.md, "The resolution check").
 pub const RESOLVED_CHANGE: f64 = 0.02;
+
+/// Iteration limit of a check's refinement: 25. On 30 random fish strikes
+/// the refinements that converged took 3–16 iterations (the resolved ones
+/// at most 12); those that ran on, to the continuation's
+/// [`crate::continuation::REFINE_ITERATIONS`] and beyond,
+/// had left their branch, and took up to 0.37 s at N = 79 and 2.4 s at
+/// N = 159 doing so.
+pub const CHECK_ITERATIONS: usize = 25;
 
 /// The grid a resolution check refines an `N`-node optimum on: `2N − 1`
 /// nodes (half the step, the old nodes among the new), or `None` above
@@ -120,7 +127,7 @@ impl ResolutionCheck {
 
 /// Checks the resolution of `best`, an optimum of `spec` (on `spec.nodes`
 /// nodes, [`fine_nodes`] defined): refines it on `2N − 1` nodes with
-/// `settings`, at most [`REFINE_ITERATIONS`] iterations, from the start
+/// `settings`, at most [`CHECK_ITERATIONS`] iterations, from the start
 /// `refinement(fine, coarse_layout, name, best)` builds (for most problems
 /// [`crate::continuation::refinement_start`]).
 ///
@@ -152,7 +159,7 @@ pub fn check<E: From<OcpError>>(
     let start = refinement(&fine, &coarse_layout, "resolution check", best)?;
     drop(fine);
     let refine = Settings {
-        max_iterations: settings.max_iterations.min(REFINE_ITERATIONS),
+        max_iterations: settings.max_iterations.min(CHECK_ITERATIONS),
         verbose: false,
         ..settings.clone()
     };

@@ -65,6 +65,9 @@ pub struct ResolutionCheck {
     pub fine_objective: f64,
     /// `(fine_objective − objective) / |objective|`.
     pub relative_change: f64,
+    /// The refinement's unscaled constraint violation at its end (an
+    /// unconverged refinement's objective is that of an infeasible point).
+    pub fine_primal_infeasibility: f64,
     /// The largest change of every coordinate between the two trajectories
     /// at the nodes they share (node `k` of the optimum, `2k` of the refinement).
     pub largest_change: Vec<f64>,
@@ -113,13 +116,15 @@ impl ResolutionCheck {
         } else {
             format!(
                 "the optimum at N = {} does not carry to a finer grid: its refinement at N = {} ended {} \
-                 after {} iterations (objective {:.6}, {:+.2} %); it may be an artefact of the grid — solve it at more nodes",
+                 after {} iterations (last iterate: objective {:.6}, {:+.2} %, constraint violation {:.2e}); \
+                 it may be an artefact of the grid — solve it at more nodes",
                 self.nodes,
                 self.fine_nodes,
                 self.status,
                 self.iterations,
                 self.fine_objective,
-                100.0 * self.relative_change
+                100.0 * self.relative_change,
+                self.fine_primal_infeasibility
             )
         })
     }
@@ -184,6 +189,7 @@ pub fn check<E: From<OcpError>>(
         objective: best.objective,
         fine_objective: r.objective,
         relative_change,
+        fine_primal_infeasibility: r.primal_infeasibility,
         largest_change,
         iterations: r.iterations,
         seconds: t0.elapsed().as_secs_f64(),
@@ -215,6 +221,7 @@ mod tests {
             objective: 100.0,
             fine_objective: 100.0 * (1.0 + change),
             relative_change: change,
+            fine_primal_infeasibility: 0.0,
             largest_change: vec![0.0],
             iterations: 4,
             seconds: 0.0,
@@ -238,6 +245,7 @@ mod tests {
             lost.contains("does not carry") && lost.contains("iteration"),
             "{lost}"
         );
+        assert!(lost.contains("constraint violation 0.00e0"), "{lost}");
         assert!(
             verdict(Status::Optimal, 0.05)
                 .summary()

@@ -190,7 +190,9 @@ pub fn record(nlp: &mut Dmoc<'_>, result: SolveResult) -> Result<OcpResult, OcpE
 /// of the coordinate's total motion (with at least 8 nodes), and a zigzag at
 /// the grid's scale (a second difference larger than the largest first
 /// difference). Either means: solve again at more nodes, starting from this
-/// solution resampled (continuation in `N`), before trusting it.
+/// solution resampled (continuation in `N`), before trusting it. These are
+/// signs read off the trajectory; [`crate::resolution::check`] measures it
+/// (the optimum refined on a grid twice as fine).
 pub fn resolution_warnings(r: &OcpResult) -> Vec<String> {
     let mut out = Vec::new();
     let n = r.q.len();

@@ -52,7 +52,7 @@ def instance(rng, kind):
     qf = [rng.uniform(-4, 2), rng.uniform(-2, 2), rng.uniform(-0.5, 2),
           rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.5), rng.uniform(-0.8, 0.8)]
     duration = rng.uniform(0.4, 0.9)
-    return render(rng, kind, axes, duration, 40, "1.0e5", q0, qd0, qf)
+    return render(rng, kind, axes, duration, 40, ("1.0e5", 0.2, 1.5), q0, qd0, qf)
 
 
 def wide_instance(rng, kind):
@@ -66,7 +66,7 @@ def wide_instance(rng, kind):
     duration = rng.uniform(0.35, 1.1)
     nodes = rng.choice([20, 30, 40])
     weight = rng.choice([1e4, 1e5, 3e5]) if kind == "free" else None
-    return render(rng, kind, axes, duration, nodes, weight, q0, qd0, qf)
+    return render(rng, kind, axes, duration, nodes, (weight, 0.2, 1.5), q0, qd0, qf)
 
 
 MASKS = [[True, False, True, True, True, False], [False, True, True, False, True, True],
@@ -86,46 +86,52 @@ def exotic_instance(rng, kind):
           rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0), rng.uniform(-2.5, 2.5)]
     duration = rng.uniform(0.3, 1.2)
     nodes = rng.choice([3, 4, 5, 8, 12, 25, 40, 60])
-    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = {nodes}\n"
+    free_time = None
     if kind == "free":
         lo = rng.uniform(0.1, 0.6)
         hi = lo + rng.uniform(0.05, 1.0)
-        weight = rng.choice([1e3, 1e4, 1e5, 1e6])
+        free_time = (rng.choice([1e3, 1e4, 1e5, 1e6]), lo, hi)
+    return render(rng, kind, axes, duration, nodes, free_time, q0, qd0, qf,
+                  nose_qdot=0.5, actuation=exotic_actuation)
+
+
+def exotic_actuation(rng, kind):
+    """The `[actuation]` line of an exotic draw: the kind's, else any mode or mask."""
+    act = kind if kind in ("rua", "eua") else rng.choice(["full", "rua", "eua", "mask"])
+    if act == "mask":
+        return f"mask = {str(rng.choice(MASKS)).lower()}"
+    return f'mode = "{act}"'
+
+
+DRAWS = {"paper": instance, "wide": wide_instance, "exotic": exotic_instance}
+
+
+def render(rng, kind, axes, duration, nodes, free_time, q0, qd0, qf, nose_qdot=0.0,
+           actuation=None):
+    """The instance file of one draw.
+
+    `free_time` is `(w_T, lower, upper)` of a `free` kind. A `qdot` kind, and a
+    `nose` kind with probability `nose_qdot`, draws its final velocity here;
+    `actuation(rng, kind)` gives the `[actuation]` line (default: the kind's
+    mode, else full), drawn last.
+    """
+    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = {nodes}\n"
+    if kind == "free":
+        weight, lo, hi = free_time
         text += f"free = true\ntime_weight = {weight}\nduration_bounds = [{lo}, {hi}]\n"
     text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
     if kind == "nose":
         text += f"nose = [{qf[0] + axes[0]}, {qf[1]}, {qf[2]}]\n"
     else:
         text += f"q = {qf}\n"
-    if kind == "qdot" or (kind == "nose" and rng.random() < 0.5):
+    if kind == "qdot" or (kind == "nose" and nose_qdot > 0 and rng.random() < nose_qdot):
         qdf = [rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(5)]
         text += f"qdot = {qdf}\n"
-    act = kind if kind in ("rua", "eua") else rng.choice(["full", "rua", "eua", "mask"])
-    if act == "mask":
-        text += f"[actuation]\nmask = {str(rng.choice(MASKS)).lower()}\n"
+    if actuation is None:
+        line = f'mode = "{kind if kind in ("rua", "eua") else "full"}"'
     else:
-        text += f'[actuation]\nmode = "{act}"\n'
-    return text
-
-
-DRAWS = {"paper": instance, "wide": wide_instance, "exotic": exotic_instance}
-
-
-def render(rng, kind, axes, duration, nodes, weight, q0, qd0, qf):
-    """The instance file of one draw; a `qdot` kind draws its final velocity here."""
-    text = f"[body]\nsemi_axes = {axes}\n[time]\nduration = {duration}\nnodes = {nodes}\n"
-    if kind == "free":
-        text += f"free = true\ntime_weight = {weight}\nduration_bounds = [0.2, 1.5]\n"
-    text += f"[start]\nq = {q0}\nqdot = {qd0}\n[end]\n"
-    if kind == "nose":
-        text += f"nose = [{qf[0] + axes[0]}, {qf[1]}, {qf[2]}]\n"
-    else:
-        text += f"q = {qf}\n"
-    if kind == "qdot":
-        qdf = [rng.uniform(-8, 8)] + [rng.uniform(-3, 3) for _ in range(5)]
-        text += f"qdot = {qdf}\n"
-    mode = kind if kind in ("rua", "eua") else "full"
-    text += f'[actuation]\nmode = "{mode}"\n'
+        line = actuation(rng, kind)
+    text += f"[actuation]\n{line}\n"
     return text
 
 

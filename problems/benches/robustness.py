@@ -10,7 +10,7 @@ instance is flagged `MISSED` when the wide multistart found a cheaper optimum
 than the default, `NOT-OPTIMAL` when the default ended without an optimum;
 `cheaper ... but under-resolved` when the wide optimum is cheaper but fails the
 resolution check of `dmoc fish strike` (an artefact of the grid, not counted
-as a miss), `under-resolved` when the default's own optimum fails it.
+as a miss), `default under-resolved` when the default's own optimum fails it.
 Writes a CSV next to the table.
 
     cargo build --release
@@ -196,8 +196,8 @@ def main():
                         # The cheaper optimum fails the resolution check: an
                         # artefact of the grid, not a miss of the default.
                         flag = f"cheaper by {100 * (d[1] / t[1] - 1):.1f} % but under-resolved"
-                elif d[5] is False:
-                    flag = "under-resolved"
+                if d[5] is False:
+                    flag = "; ".join(f for f in [flag, "default under-resolved"] if f)
                 name = f"{a.seed}_{i}_{kind}"
                 print(f"{name:>12} {d[0]:>10} {d[1]:14.4f} {d[2]:>2}/{d[3]:<2} {d[4]:5.2f}s"
                       f" {t[0]:>10} {t[1]:14.4f} {t[2]:>2}/{t[3]:<2} {t[4]:5.2f}s  {flag}", flush=True)

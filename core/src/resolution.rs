@@ -29,9 +29,9 @@ use crate::transcription::{Dmoc, Layout, MAX_NODES, Spec};
 /// of an optimum called resolved: 2 %.
 ///
 /// On 30 random fish strikes of every kind the defaults' optima moved by
-/// 0.03–0.65 % at `N = 40` (one head-only strike 1.5 %); optima the
-/// trajectory signs flagged, and strikes on 20–30 nodes, by 2.4–21 %
-/// (BENCHMARKS.md, "The resolution check").
+/// 0.03–0.65 % at `N = 40` (one head-only strike 1.5 %); on 20–30 nodes
+/// by 2.4–4.9 %, and optima the trajectory signs flagged did not carry to
+/// the finer grid (BENCHMARKS.md, "The resolution check").
 pub const RESOLVED_CHANGE: f64 = 0.02;
 
 /// Iteration limit of a check's refinement: 25. On 30 random fish strikes

@@ -4,7 +4,7 @@
 //! The midpoint rule's cost converges at second order in `h`, so from `N`
 //! nodes to `2N − 1` (half the step) the objective of a resolved optimum
 //! moves by about three quarters of its own discretization error — on the
-//! fish reference strike 0.08 % at `N = 40`, 1.5 % at `N = 10`. An optimum
+//! fish reference strike 0.08 % at `N = 40`, 1.4 % at `N = 10`. An optimum
 //! that is an artefact of the grid (a joint swinging radians in one step,
 //! an Euler-angle pair spun through the pitch bound) moves by much more, or
 //! its branch does not carry to the finer grid at all: the refinement then

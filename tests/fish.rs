@@ -319,6 +319,60 @@ fn both_local_optima_agree_with_the_ipopt_reference() {
 }
 
 #[test]
+fn every_variant_from_the_straight_line_matches_or_beats_ipopt() {
+    // problems/benches/ipopt/variants_n40.json (`run.sh --instance ...
+    // --summary`): for an instance of every variant of spec §5, the optimum
+    // CasADi + IPOPT reaches from the same straight line; where dmoc's is
+    // another one, IPOPT re-solved from dmoc's optimum and stayed there — a
+    // local optimum of the independent formulation too.
+    let text = include_str!("../problems/benches/ipopt/variants_n40.json");
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let cases = v["comparisons"].as_array().unwrap();
+    let mut variants = std::collections::BTreeSet::new();
+    for c in cases {
+        let file = c["file"].as_str().unwrap();
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+        let inst = instance::parse(&std::fs::read_to_string(&path).unwrap(), file).unwrap();
+        variants.insert(format!("{:?} {}", inst.variant, inst.actuation.name));
+        let r = solve_from(&inst, Starts::Single(Guess::Linear));
+        let ipopt = c["ipopt"]["objective"].as_f64().unwrap();
+        assert!(c["ipopt"]["success"].as_bool().unwrap(), "{file}");
+        let confirmed = match c["optima"].as_str().unwrap() {
+            "equal" => ipopt,
+            "dmoc lower" => {
+                let again = &c["dmoc"]["ipopt_from_dmoc"];
+                assert!(again["success"].as_bool().unwrap(), "{file}");
+                again["objective"].as_f64().unwrap()
+            }
+            other => panic!("{file}: IPOPT's optimum is {other}"),
+        };
+        let (worst, cost) = independent_check(&inst, &r);
+        eprintln!(
+            "{file}: dmoc {:.6} in {} iterations, IPOPT from the line {ipopt:.6}, confirmed {confirmed:.6}; violation {worst:.1e}",
+            r.best.objective, r.best.iterations
+        );
+        assert!(
+            (r.best.objective - confirmed).abs() <= 1e-6 * confirmed,
+            "{file}"
+        );
+        assert!(r.best.objective <= ipopt * (1.0 + 1e-6), "{file}");
+        assert!(worst < 1e-9, "{file}: largest violation {worst:e}");
+        assert!((cost - r.best.cost).abs() <= 1e-9 * cost, "{file}");
+    }
+    // Every terminal, final velocity, duration and actuation kind is there.
+    for kind in [
+        "Strike rua",
+        "Strike eua",
+        "Strike mask",
+        "HeadOnly full",
+        "FixedVelocity full",
+        "TimeFree full",
+    ] {
+        assert!(variants.contains(kind), "{kind} missing: {variants:?}");
+    }
+}
+
+#[test]
 fn underactuated_strikes_keep_their_missing_controls_at_zero_and_cost_more() {
     let inst = reference();
     let full = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));

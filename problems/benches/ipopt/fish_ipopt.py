@@ -18,6 +18,14 @@ Formulation choices left to the implementation:
 * Constraints: (A14) first, then (A13) for ``n = 1 .. N-2``: ``6 (N-1)``
   equalities.  The final velocity is free, so (A15) is not imposed; it is
   used afterwards to recover the final momentum and velocity.
+
+With ``--instance FILE.toml`` (dmoc's instance schema) the script states the
+variants of spec section 5 as well: an actuation mask fixes the unactuated
+controls at zero by bounds; the head-only terminal replaces ``q_{N-1} = q_F``
+by three equalities ``b_{N-1} + R_{N-1} (l1, 0, 0)^T = s_F``; a prescribed
+final velocity adds (A15) as six equalities; a free duration makes ``h`` an
+unknown with ``T_min <= (N-1) h <= T_max`` and adds ``w_T (N-1) h`` to the
+objective.
 """
 
 from __future__ import annotations
@@ -30,6 +38,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -220,21 +229,31 @@ class Discretization:
     derivatives come from CasADi's symbolic ``gradient``.
     """
 
-    def __init__(self, body: Body, h: float):
+    def __init__(self, body: Body, h):
+        # ``h``: a number, or the CasADi symbol of a free step (time-free
+        # variant), then an extra argument of every function below.
         self.body, self.h = body, h
         qa, qb = ca.SX.sym("qa", 6), ca.SX.sym("qb", 6)
         ua, ub = ca.SX.sym("ua", 6), ca.SX.sym("ub", 6)
         q, qdot = ca.SX.sym("q", 6), ca.SX.sym("qdot", 6)
+        free = isinstance(h, (ca.SX, ca.MX))
+        hs = ca.SX.sym("h") if free else h
+        extra = [hs] if free else []
+
+        def fn(name, args, outs):
+            f = ca.Function(name, args + extra, outs)
+            return (lambda *a: f(*a, h)) if free else f
+
         # (A12) midpoint rule.
-        ld = h * L(body, (qa + qb) / 2, (qb - qa) / h)
-        self.L_d = ca.Function("L_d", [qa, qb], [ld])
-        self.D1 = ca.Function("D1", [qa, qb], [ca.gradient(ld, qa)])
-        self.D2 = ca.Function("D2", [qa, qb], [ca.gradient(ld, qb)])
-        self.DL_d = ca.Function("DL_d", [qa, qb], [ca.gradient(ld, qa), ca.gradient(ld, qb)])
+        ld = hs * L(body, (qa + qb) / 2, (qb - qa) / hs)
+        self.L_d = fn("L_d", [qa, qb], [ld])
+        self.D1 = fn("D1", [qa, qb], [ca.gradient(ld, qa)])
+        self.D2 = fn("D2", [qa, qb], [ca.gradient(ld, qb)])
+        self.DL_d = fn("DL_d", [qa, qb], [ca.gradient(ld, qa), ca.gradient(ld, qb)])
         # (A16) left and right discrete forces of the interval [t_n, t_{n+1}].
-        fm = h / 4 * (Q(qa, ua) + Q(qb, ub))
-        self.f_minus = ca.Function("f_minus", [qa, ua, qb, ub], [fm])
-        self.f_plus = ca.Function("f_plus", [qa, ua, qb, ub], [fm])
+        fm = hs / 4 * (Q(qa, ua) + Q(qb, ub))
+        self.f_minus = fn("f_minus", [qa, ua, qb, ub], [fm])
+        self.f_plus = fn("f_plus", [qa, ua, qb, ub], [fm])
         self.p = ca.Function("p", [q, qdot], [p(body, q, qdot)])
         # p is linear in q_dot: p = A(q) q_dot with A the kinetic-energy metric.
         self.metric = ca.Function("metric", [q], [ca.jacobian(p(body, q, qdot), qdot)])
@@ -247,17 +266,112 @@ class Discretization:
 
 @dataclass
 class Instance:
-    """A fish-strike instance (strike variant, full actuation)."""
+    """A fish-strike instance: by default the reference one (strike variant,
+    full actuation); :func:`load_instance` reads every variant of spec §5."""
 
     semi_axes: tuple = (4.105, 0.399, 0.851)
-    duration: float = 0.6333
+    duration: float = 0.6333  # with free_time: the initial guess
     q_I: tuple = (0.0, 0.0, 0.0, 0.0, 0.15, 0.0)
     qdot_I: tuple = (9.887710779360422, 0.0, -1.494381324735992, 0.0, 0.0, 0.0)
-    q_F: tuple = (-3.0, 1.5, 1.0, 0.6, 0.0, 0.1)
+    q_F: tuple | None = (-3.0, 1.5, 1.0, 0.6, 0.0, 0.1)  # None: head-only terminal
     pitch_bound: float = math.radians(84.0)
+    nodes: int = 40
+    nose: tuple | None = None  # s_F of the head-only terminal
+    qdot_F: tuple | None = None  # a prescribed final velocity, (A15)
+    mask: tuple = (True,) * 6  # actuated controls (F1, F2, F3, T1, T2, T3)
+    free_time: bool = False
+    time_weight: float = 0.0  # w_T
+    duration_bounds: tuple | None = None  # (T_min, T_max)
+    name: str = "reference"
+
+    def guess_end(self) -> np.ndarray:
+        """The end configuration a guess aims at: q_F, or for the head-only
+        terminal the start orientation placed with its nose at s_F (as dmoc)."""
+        if self.q_F is not None:
+            return np.array(self.q_F, dtype=float)
+        eta = np.array(self.q_I[3:6], dtype=float)
+        R = np.array(ca.DM(rotation(ca.DM(eta))))
+        b = np.array(self.nose, dtype=float) - self.semi_axes[0] * R[:, 0]
+        return np.concatenate([b, eta])
+
+    def guess_duration(self) -> float:
+        """The duration of the guess (a free one clamped into its bounds, as dmoc)."""
+        if self.free_time:
+            lo, hi = self.duration_bounds
+            return min(max(self.duration, lo), hi)
+        return self.duration
 
 
 REFERENCE = Instance()
+
+MODES = {
+    "full": (True,) * 6,
+    "rua": (True, False, True, True, True, False),
+    "eua": (False, True, True, False, True, True),
+}
+
+
+def load_instance(path: Path) -> Instance:
+    """An instance file in dmoc's schema (``dmoc fish strike FILE``); raises
+    ValueError naming the key on anything this script does not understand."""
+    d = tomllib.loads(Path(path).read_text())
+    known = {
+        "body": {"semi_axes"},
+        "time": {"duration", "nodes", "free", "time_weight", "duration_bounds"},
+        "start": {"q", "qdot"},
+        "end": {"q", "nose", "qdot"},
+        "actuation": {"mode", "mask"},
+    }
+    for sec, t in d.items():
+        if sec not in known:
+            raise ValueError(f"{path}: unknown section [{sec}]")
+        for k in t:
+            if k not in known[sec]:
+                raise ValueError(f"{path}: unknown key [{sec}] {k}")
+
+    for sec in ("body", "time", "start", "end"):
+        if sec not in d:
+            raise ValueError(f"{path}: section [{sec}] is required")
+
+    def need(sec, key):
+        if key not in d[sec]:
+            raise ValueError(f"{path}: [{sec}] {key} is required")
+        return d[sec][key]
+
+    def vec(sec, key, n, required=False):
+        v = need(sec, key) if required else d[sec].get(key)
+        if v is None:
+            return None
+        if not isinstance(v, list) or len(v) != n:
+            raise ValueError(f"{path}: [{sec}] {key} needs {n} numbers")
+        return tuple(float(x) for x in v)
+
+    t = d["time"]
+    end = d["end"]
+    if ("q" in end) == ("nose" in end):
+        raise ValueError(f"{path}: [end] needs exactly one of q and nose")
+    act = d.get("actuation", {"mode": "full"})
+    free = bool(t.get("free", False))
+    if "mask" not in act and act.get("mode") not in MODES:
+        raise ValueError(f"{path}: [actuation] mode must be one of {', '.join(MODES)}")
+    mask = tuple(bool(b) for b in act["mask"]) if "mask" in act else MODES[act["mode"]]
+    if len(mask) != 6:
+        raise ValueError(f"{path}: [actuation] mask needs 6 booleans")
+    return Instance(
+        semi_axes=vec("body", "semi_axes", 3, required=True),
+        duration=float(need("time", "duration")),
+        q_I=vec("start", "q", 6, required=True),
+        qdot_I=vec("start", "qdot", 6, required=True),
+        q_F=vec("end", "q", 6),
+        nodes=int(need("time", "nodes")),
+        nose=vec("end", "nose", 3),
+        qdot_F=vec("end", "qdot", 6),
+        mask=mask,
+        free_time=free,
+        time_weight=float(need("time", "time_weight")) if free else 0.0,
+        duration_bounds=vec("time", "duration_bounds", 2, required=True) if free else None,
+        name=Path(path).stem,
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -267,14 +381,14 @@ REFERENCE = Instance()
 
 def guess_linear(inst: Instance, t: np.ndarray) -> np.ndarray:
     """q linear in time from q_I to q_F (the benchmark's guess)."""
-    qI, qF = np.array(inst.q_I), np.array(inst.q_F)
-    return qI + np.outer(t / inst.duration, qF - qI)
+    qI, qF = np.array(inst.q_I), inst.guess_end()
+    return qI + np.outer(t / inst.guess_duration(), qF - qI)
 
 
 def guess_quadratic(inst: Instance, t: np.ndarray) -> np.ndarray:
     """q(t) = q_I + q_dot_I t + c t^2 with c chosen so that q(T) = q_F."""
-    qI, qdI, qF = np.array(inst.q_I), np.array(inst.qdot_I), np.array(inst.q_F)
-    T = inst.duration
+    qI, qdI, qF = np.array(inst.q_I), np.array(inst.qdot_I), inst.guess_end()
+    T = inst.guess_duration()
     c = (qF - qI - qdI * T) / T**2
     return qI + np.outer(t, qdI) + np.outer(t * t, c)
 
@@ -284,7 +398,7 @@ def _bump(coordinate: int, amplitude: float, base=guess_linear):
 
     def guess(inst: Instance, t: np.ndarray) -> np.ndarray:
         q = base(inst, t)
-        q[:, coordinate] += amplitude * np.sin(math.pi * t / inst.duration)
+        q[:, coordinate] += amplitude * np.sin(math.pi * t / inst.guess_duration())
         return q
 
     sign = "+" if amplitude > 0 else "-"
@@ -318,7 +432,7 @@ GUESSES = {
 
 
 class FishStrikeNLP:
-    """The strike variant of spec section 5 with N nodes, as an IPOPT solver."""
+    """A variant of spec section 5 with N nodes, as an IPOPT solver."""
 
     def __init__(
         self, inst: Instance, N: int, verbose: bool = False, cse: bool = True, jit: bool = False
@@ -327,19 +441,25 @@ class FishStrikeNLP:
             raise ValueError("need N >= 3 nodes")
         self.inst, self.N = inst, N
         self.body = Body.from_semi_axes(inst.semi_axes)
-        self.h = inst.duration / (N - 1)
-        self.t = np.linspace(0.0, inst.duration, N)
-        disc = self.disc = Discretization(self.body, self.h)
-
+        T = inst.guess_duration()
+        self.h = T / (N - 1)  # with a free duration: the initial guess
+        self.t = np.linspace(0.0, T, N)
         w = ca.SX.sym("w", 12 * N)
         nodes = ca.reshape(w, 12, N)
         q = [nodes[0:6, n] for n in range(N)]
         u = [nodes[6:12, n] for n in range(N)]
+        if inst.free_time:
+            h = ca.SX.sym("h")
+            x = ca.vertcat(w, h)
+        else:
+            h, x = self.h, w
+        disc = self.disc = Discretization(self.body, h)
         qI, qdI = ca.DM(inst.q_I), ca.DM(inst.qdot_I)
 
-        # Objective: trapezoidal rule.
+        # Objective: trapezoidal rule, plus the time term of a free duration.
         weights = [0.5] + [1.0] * (N - 2) + [0.5]
-        C_d = self.h * sum(wn * K(self.body, un) for wn, un in zip(weights, u))
+        C_d = h * sum(wn * K(self.body, un) for wn, un in zip(weights, u))
+        objective = C_d + inst.time_weight * (N - 1) * h if inst.free_time else C_d
 
         # Per interval k = [t_k, t_{k+1}]: D1 L_d, D2 L_d (one call, shared
         # subexpressions) and the discrete force f-_k = f+_k.
@@ -355,16 +475,33 @@ class FishStrikeNLP:
         g = [disc.p(qI, qdI) + d1[0] + fk[0]]
         for n in range(1, N - 1):
             g.append(d2[n - 1] + d1[n] + f_plus[n - 1] + fk[n])
+        # (A15) when the final velocity is prescribed.
+        if inst.qdot_F is not None:
+            g.append(-disc.p(q[N - 1], ca.DM(inst.qdot_F)) + d2[N - 2] + f_plus[N - 2])
+        # The head-only terminal: the nose at s_F.
+        if inst.q_F is None:
+            R = rotation(q[N - 1][3:6])
+            g.append(q[N - 1][0:3] + inst.semi_axes[0] * R[:, 0] - ca.DM(inst.nose))
         g = ca.vertcat(*g)
 
-        # Bounds: q_0 = q_I and q_{N-1} = q_F as fixed variables, |theta| <= 84 deg.
+        # Bounds: q_0 = q_I (and q_{N-1} = q_F) as fixed variables,
+        # |theta| <= 84 deg, unactuated controls fixed at zero.
         lbx = np.full((N, 12), -np.inf)
         ubx = np.full((N, 12), np.inf)
         lbx[:, THETA], ubx[:, THETA] = -inst.pitch_bound, inst.pitch_bound
         lbx[0, 0:6] = ubx[0, 0:6] = inst.q_I
-        lbx[-1, 0:6] = ubx[-1, 0:6] = inst.q_F
+        if inst.q_F is not None:
+            lbx[-1, 0:6] = ubx[-1, 0:6] = inst.q_F
+        for i, actuated in enumerate(inst.mask):
+            if not actuated:
+                lbx[:, 6 + i] = ubx[:, 6 + i] = 0.0
         self.lbx, self.ubx = lbx.ravel(), ubx.ravel()
+        if inst.free_time:
+            lo, hi = inst.duration_bounds
+            self.lbx = np.append(self.lbx, lo / (N - 1))
+            self.ubx = np.append(self.ubx, hi / (N - 1))
         self.n_con = g.shape[0]
+        self.n_var = x.shape[0]
 
         opts = {
             "print_time": False,
@@ -388,25 +525,52 @@ class FishStrikeNLP:
                     "jit_options": {"flags": ["-O2"], "verbose": False},
                 }
             )
-        self.solver = ca.nlpsol("fish_strike", "ipopt", {"x": w, "f": C_d, "g": g}, opts)
+        self._problem, self._opts = {"x": x, "f": objective, "g": g}, opts
+        self.solver = ca.nlpsol("fish_strike", "ipopt", self._problem, opts)
+        self._warm = None
         # Recovered final momentum: (A15) read as a definition of p_{N-1}.
         self._final_p = ca.Function(
             "final_p",
-            [w],
+            [x],
             [disc.D2(q[N - 2], q[N - 1]) + disc.f_plus(q[N - 2], u[N - 2], q[N - 1], u[N - 1])],
         )
 
     def initial_point(self, guess: str) -> np.ndarray:
-        """Stack the named initial guess (q from GUESSES, u = 0) as a vector."""
+        """Stack the named initial guess (q from GUESSES, u = 0, and the
+        guessed step of a free duration) as a vector."""
         x0 = np.zeros((self.N, 12))
         x0[:, 0:6] = GUESSES[guess](self.inst, self.t)
-        return x0.ravel()
+        x0 = x0.ravel()
+        return np.append(x0, self.h) if self.inst.free_time else x0
 
-    def solve(self, x0: np.ndarray) -> dict:
-        """One IPOPT solve from x0; returns the solution and IPOPT's statistics."""
-        sol = self.solver(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=0, ubg=0)
-        st = self.solver.stats()
-        x = np.array(sol["x"]).ravel().reshape(self.N, 12)
+    def solve(self, x0: np.ndarray, warm: bool = False) -> dict:
+        """One IPOPT solve from x0; returns the solution and IPOPT's statistics.
+
+        ``warm``: IPOPT's warm-start options (the point kept where it is, even
+        on a bound, and a small barrier parameter), to test whether x0 is
+        already a local optimum; the solver is built on first use.
+        """
+        solver = self.solver
+        if warm:
+            if self._warm is None:
+                opts = dict(self._opts)
+                opts.update(
+                    {
+                        "ipopt.warm_start_init_point": "yes",
+                        "ipopt.warm_start_bound_push": 1e-12,
+                        "ipopt.warm_start_bound_frac": 1e-12,
+                        "ipopt.warm_start_slack_bound_push": 1e-12,
+                        "ipopt.warm_start_slack_bound_frac": 1e-12,
+                        "ipopt.warm_start_mult_bound_push": 1e-12,
+                        "ipopt.mu_init": 1e-9,
+                    }
+                )
+                self._warm = ca.nlpsol("fish_strike_warm", "ipopt", self._problem, opts)
+            solver = self._warm
+        sol = solver(x0=x0, lbx=self.lbx, ubx=self.ubx, lbg=0, ubg=0)
+        st = solver.stats()
+        xs = np.array(sol["x"]).ravel()
+        x = xs[: 12 * self.N].reshape(self.N, 12)
         return {
             "status": st["return_status"],
             "success": bool(st["success"]),
@@ -420,13 +584,14 @@ class FishStrikeNLP:
             "max_constraint_violation": float(np.max(np.abs(np.array(sol["g"])))),
             "q": x[:, 0:6],
             "u": x[:, 6:12],
-            "x": x.ravel(),
+            "h": float(xs[-1]) if self.inst.free_time else self.h,
+            "x": xs,
         }
 
     def final_velocity(self, x: np.ndarray) -> dict:
         """Recover p_{N-1}, q_dot_F = A(q_F)^-1 p_{N-1}, and the body velocities."""
         pF = np.array(self._final_p(x)).ravel()
-        qF = np.array(self.inst.q_F)
+        qF = np.array(x[: 12 * self.N]).reshape(self.N, 12)[-1, 0:6]
         qdot = np.linalg.solve(np.array(self.disc.metric(qF)), pF)
         v, omega = body_velocities(ca.DM(qF), ca.DM(qdot))
         return {
@@ -444,18 +609,19 @@ class FishStrikeNLP:
 DMOC_KEYS = ("solve_seconds", "iterations", "objective", "status")
 
 
-def run_dmoc(binary: Path, N: int, repeat: int) -> dict:
-    """Run ``dmoc fish strike --repeat repeat``: the minimum time over
-    ``repeat`` solves in one process (warm, like IPOPT's in-process repeats
-    here), and its result.
+def run_dmoc(binary: Path, N: int, repeat: int, instance: Path | None = None) -> dict:
+    """Run ``dmoc fish strike [INSTANCE] --repeat repeat``: the minimum time
+    over ``repeat`` solves in one process (warm, like IPOPT's in-process
+    repeats here), and its result.
 
     Returns ``{"error": message}`` instead of raising when the binary fails or
     its JSON lacks one of DMOC_KEYS.
     """
     with tempfile.TemporaryDirectory(prefix="dmoc-bench-") as tmp:
         out = Path(tmp) / "dmoc.json"
-        cmd = [str(binary), "fish", "strike", "--nodes", str(N), "--multistart", "1"]
-        cmd += ["--guess", "linear", "--out", str(out), "--repeat", str(repeat)]
+        cmd = [str(binary), "fish", "strike"] + ([str(instance)] if instance else [])
+        cmd += ["--nodes", str(N), "--multistart", "1", "--guess", "linear"]
+        cmd += ["--no-resolution-check", "--out", str(out), "--repeat", str(repeat)]
         try:
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
         except OSError as e:
@@ -478,6 +644,9 @@ def run_dmoc(binary: Path, N: int, repeat: int) -> dict:
             "iterations": int(data["iterations"]),
             "status": str(data["status"]),
             "solve_seconds": float(data["solve_seconds"]),
+            "q": np.array(data["q"], dtype=float),
+            "u": np.array(data["u"], dtype=float),
+            "h": float(data["h"]),
         }
     except (TypeError, ValueError) as e:
         return {"error": f"dmoc JSON has a value of the wrong type: {e}"}
@@ -537,7 +706,18 @@ def fmt_vec(v) -> str:
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--nodes", default="40", help="comma-separated node counts N (default 40)")
+    ap.add_argument(
+        "--nodes",
+        default=None,
+        help="comma-separated node counts N (default 40, or each instance file's own)",
+    )
+    ap.add_argument(
+        "--instance",
+        type=Path,
+        action="append",
+        default=[],
+        help="an instance file in dmoc's schema, any variant (repeatable; default: the reference instance)",
+    )
     ap.add_argument(
         "--guess",
         default="linear",
@@ -562,17 +742,27 @@ def parse_args(argv=None):
         "--jit", action="store_true", help="JIT-compile CasADi's functions to C (slow build)"
     )
     ap.add_argument(
+        "--summary",
+        type=Path,
+        help="write the side-by-side comparisons (no trajectories) to this file",
+    )
+    ap.add_argument(
         "--optima",
         type=Path,
         help="write the distinct local optima found (per N: guess, objective, q, u) to this file",
     )
     args = ap.parse_args(argv)
+    if args.nodes is not None:
+        try:
+            args.nodes = [int(s) for s in args.nodes.split(",") if s.strip()]
+        except ValueError:
+            ap.error("--nodes takes a comma-separated list of integers")
+        if not args.nodes or min(args.nodes) < 3:
+            ap.error("--nodes: every N must be >= 3")
     try:
-        args.nodes = [int(s) for s in args.nodes.split(",") if s.strip()]
-    except ValueError:
-        ap.error("--nodes takes a comma-separated list of integers")
-    if not args.nodes or min(args.nodes) < 3:
-        ap.error("--nodes: every N must be >= 3")
+        args.instances = [(load_instance(f), f) for f in args.instance]
+    except (OSError, ValueError, KeyError, TypeError, tomllib.TOMLDecodeError) as e:
+        ap.error(f"--instance: {e}")
     names = list(GUESSES) if args.guess == "all" else [s.strip() for s in args.guess.split(",")]
     unknown = [s for s in names if s not in GUESSES]
     if unknown:
@@ -585,15 +775,15 @@ def parse_args(argv=None):
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    inst = REFERENCE
+    instances = args.instances or [(REFERENCE, None)]
     machine = machine_description()
     print(f"machine: {machine['cpu']}, {machine['cores']} cores; python {machine['python']}")
     print(
         f"casadi {machine['casadi']}, IPOPT {machine['ipopt']}, linear solver {machine['linear_solver']}"
     )
-    body = Body.from_semi_axes(inst.semi_axes)
-    print("body (spec section 1):")
-    print(body.describe())
+    if not args.instances:
+        print("body (spec section 1):")
+        print(Body.from_semi_axes(REFERENCE.semi_axes).describe())
 
     # dmoc binary: explicit path, default path, or skipped.
     dmoc = None
@@ -609,11 +799,16 @@ def main(argv=None) -> int:
             )
 
     results, comparisons = [], []
-    for N in args.nodes:
+    cases = [
+        (inst, path, N) for inst, path in instances for N in (args.nodes or [inst.nodes])
+    ]
+    for inst, path, N in cases:
         nlp = FishStrikeNLP(inst, N, verbose=args.verbose, cse=not args.no_cse, jit=args.jit)
         # (the whole graph, derivatives included, is built above, before any timing)
+        fixed = int(np.sum(nlp.lbx == nlp.ubx))
+        step = f"h = {nlp.h:.6g} s" + (" (free; guess)" if inst.free_time else "")
         print(
-            f"\nN = {N}: {12 * N} variables (12 fixed by bounds), {nlp.n_con} equality constraints, h = {nlp.h:.6g} s"
+            f"\n{inst.name}, N = {N}: {nlp.n_var} variables ({fixed} fixed by bounds), {nlp.n_con} equality constraints, {step}"
         )
         print(
             f"  {'guess':<10} {'status':<26} {'objective':>14} {'iter':>5} {'t_wall ms':>10} {'t_proc ms':>10} {'eval ms':>8}"
@@ -627,6 +822,7 @@ def main(argv=None) -> int:
             t_proc = min(r["t_proc"] for r in runs)
             fv = nlp.final_velocity(best["x"])
             rec = {
+                "instance": inst.name,
                 "N": N,
                 "guess": guess,
                 "status": best["status"],
@@ -666,13 +862,53 @@ def main(argv=None) -> int:
                     "iterations": runs[0]["iterations"],
                     "t_wall": min(r["t_wall"] for r in runs),
                     "status": runs[0]["status"],
+                    "success": runs[0]["success"],
                 }
-            d = run_dmoc(dmoc, N, args.repeat)
-            comparisons.append({"N": N, "ipopt": linear_result, "dmoc": d})
+            d = run_dmoc(dmoc, N, args.repeat, path)
+            if "error" not in d and verdict(linear_result, d) != "equal":
+                # Different optima: is dmoc's a local optimum of this
+                # independent formulation too? IPOPT started there should stay.
+                x0 = np.hstack([d["q"], d["u"]]).ravel()
+                x0 = np.append(x0, d["h"]) if inst.free_time else x0
+                check = nlp.solve(x0, warm=True)
+                d["ipopt_from_dmoc"] = {
+                    k: check[k] for k in ("status", "success", "objective", "iterations")
+                }
+            comparisons.append({"instance": inst.name, "N": N, "ipopt": linear_result, "dmoc": d})
             print_comparison(N, linear_result, d)
 
     if comparisons:
         print_summary(comparisons)
+
+    if args.summary:
+        root = Path(__file__).resolve().parents[3]
+
+        def repo_path(path):
+            try:
+                return str(Path(path).resolve().relative_to(root))
+            except ValueError:
+                return str(path)
+
+        files = {inst.name: repo_path(path) if path else None for inst, path in instances}
+        rows = []
+        for c in comparisons:
+            d = {k: v for k, v in c["dmoc"].items() if k not in ("q", "u")}
+            ip = {
+                k: c["ipopt"][k] for k in ("objective", "iterations", "status", "success", "t_wall")
+            }
+            rows.append(
+                {
+                    "instance": c["instance"],
+                    "file": files[c["instance"]],
+                    "N": c["N"],
+                    "ipopt": ip,
+                    "dmoc": d,
+                    "optima": verdict(c["ipopt"], c["dmoc"]) if "error" not in c["dmoc"] else None,
+                }
+            )
+        payload = {"machine": machine, "repeat": args.repeat, "comparisons": rows}
+        args.summary.write_text(json.dumps(to_jsonable(payload), indent=1) + "\n")
+        print(f"wrote {args.summary}")
 
     if args.optima:
         optima = distinct_optima(results)
@@ -682,8 +918,7 @@ def main(argv=None) -> int:
     if args.json:
         payload = {
             "machine": machine,
-            "instance": inst.__dict__,
-            "body": {k: v for k, v in body.__dict__.items()},
+            "instances": [dict(inst.__dict__, file=str(path) if path else None) for inst, path in instances],
             "repeat": args.repeat,
             "options": {
                 "ipopt.tol": 1e-8,
@@ -694,10 +929,12 @@ def main(argv=None) -> int:
             "results": results,
             "comparisons": [
                 {
+                    "instance": c["instance"],
                     "N": c["N"],
                     "dmoc": c["dmoc"],
                     "ipopt": {
-                        k: c["ipopt"][k] for k in ("objective", "iterations", "t_wall", "status")
+                        k: c["ipopt"][k]
+                        for k in ("objective", "iterations", "t_wall", "status", "success")
                     },
                 }
                 for c in comparisons
@@ -740,28 +977,50 @@ def distinct_optima(results: list, rtol: float = 1e-7) -> list:
 
 
 def print_summary(comparisons: list) -> None:
-    """One table, a row per N: IPOPT (linear guess) against dmoc."""
+    """One table, a row per instance and N: IPOPT (linear guess) against dmoc."""
     print("\nside-by-side summary (linear guess; times are the minimum over the repeats):")
+    width = max(len("instance"), *(len(c["instance"]) for c in comparisons))
     cols = (
-        f"{'N':>5} {'IPOPT ms':>10} {'it':>4} {'IPOPT objective':>17} "
-        f"{'dmoc ms':>10} {'it':>4} {'dmoc objective':>17} {'ratio':>7} {'agree':>6}"
+        f"{'instance':<{width}} {'N':>5} {'IPOPT ms':>10} {'it':>4} {'IPOPT objective':>17} "
+        f"{'dmoc ms':>10} {'it':>4} {'dmoc objective':>17} {'ratio':>7} {'optima':>12}"
     )
     print(cols)
     for c in comparisons:
         ip, d = c["ipopt"], c["dmoc"]
-        left = f"{c['N']:>5} {1e3 * ip['t_wall']:>10.2f} {ip['iterations']:>4d} {ip['objective']:>17.6f}"
+        left = (
+            f"{c['instance']:<{width}} {c['N']:>5} {1e3 * ip['t_wall']:>10.2f} {ip['iterations']:>4d}"
+            f" {ip['objective']:>17.6f}"
+        )
         if "error" in d:
             print(f"{left}   dmoc: {d['error']}")
             continue
-        rel = abs(ip["objective"] - d["objective"]) / max(abs(ip["objective"]), 1e-300)
         ratio = ip["t_wall"] / d["solve_seconds"] if d["solve_seconds"] > 0 else float("inf")
+        stays = ""
+        if "ipopt_from_dmoc" in d:
+            c = d["ipopt_from_dmoc"]
+            ok = c["success"] and abs(c["objective"] - d["objective"]) <= 1e-6 * abs(d["objective"])
+            stays = "  (IPOPT from dmoc's optimum: " + ("stays)" if ok else "MOVES)")
         print(
             f"{left} {1e3 * d['solve_seconds']:>10.2f} {d['iterations']:>4d} {d['objective']:>17.6f}"
-            f" {ratio:>7.3g} {'yes' if rel <= 1e-6 else 'NO':>6}"
+            f" {ratio:>7.3g} {verdict(ip, d):>12}{stays}"
         )
     print(
-        "ratio = IPOPT time / dmoc time (> 1: dmoc faster); agree = objectives within 1e-6 relative"
+        "ratio = IPOPT time / dmoc time (> 1: dmoc faster); optima: `equal` within 1e-6 relative,\n"
+        "else the solver whose optimum is lower, or the one that did not converge"
     )
+
+
+def verdict(ip: dict, d: dict) -> str:
+    """Which optimum is better: `equal` (1e-6 relative), `dmoc lower`,
+    `IPOPT lower`, or which solver failed."""
+    ip_ok = ip.get("success", ip["status"] == "Solve_Succeeded")
+    d_ok = d["status"] == "optimal"
+    if not (ip_ok and d_ok):
+        return "both failed" if not (ip_ok or d_ok) else ("IPOPT failed" if d_ok else "dmoc failed")
+    rel = (ip["objective"] - d["objective"]) / max(abs(ip["objective"]), 1e-300)
+    if abs(rel) <= 1e-6:
+        return "equal"
+    return "dmoc lower" if rel > 0 else "IPOPT lower"
 
 
 def print_comparison(N: int, ip: dict, d: dict) -> None:
@@ -784,6 +1043,13 @@ def print_comparison(N: int, ip: dict, d: dict) -> None:
     print(
         f"    ratio IPOPT/dmoc time = {ratio:.3g}; objectives agree to 1e-6 rel: {agree} (rel diff {rel:.2e})"
     )
+    if "ipopt_from_dmoc" in d:
+        c = d["ipopt_from_dmoc"]
+        moved = abs(c["objective"] - d["objective"]) / max(abs(d["objective"]), 1e-300)
+        print(
+            f"    IPOPT started at dmoc's optimum: {c['status']} after {c['iterations']} iterations,"
+            f" objective {c['objective']:.6f} ({'stays' if moved <= 1e-6 else 'MOVES'}: rel diff {moved:.2e})"
+        )
 
 
 if __name__ == "__main__":

@@ -865,6 +865,8 @@ const FISH_KEYS: &[&str] = &[
     "primal_infeasibility",
     "dual_infeasibility",
     "solve_seconds",
+    "resolution",
+    "passed_over",
 ];
 
 #[test]
@@ -945,6 +947,147 @@ fn fish_strike_by_default_reaches_the_best_known_optimum() {
     assert_eq!(r.code, 0, "{}", r.describe());
     assert!(json.json()["resolution"].is_null());
     assert!(!r.stdout.contains("resolution check"), "{}", r.stdout);
+}
+
+#[test]
+fn a_slow_refinement_that_keeps_its_objective_is_followed_to_its_verdict() {
+    // A strike without a surge force (the exotic spread's `3_0_eua`, seed 3)
+    // whose optimum's refinement at 79 nodes crawls under a regularized
+    // Hessian: after the check's 25 iterations it is still infeasible
+    // (1.7e-2) but its objective has moved by 0.05 %. It goes on from there
+    // and converges to an optimum 0.007 % away: resolved, not a false alarm.
+    let inst = TempFile::with_text(
+        "slow.toml",
+        "[body]\nsemi_axes = [5.1291330683658956, 0.7473109739662763, 1.1819821366349665]\n\
+         [time]\nduration = 1.0205357891317517\nnodes = 40\n\
+         [start]\nq = [0.857891202400034, 0.7128011327935113, 0.9819792897376303, \
+         0.13701883373001456, -0.4042804536347163, 0.2885100264930146]\n\
+         qdot = [13.434127156944982, 1.6187839380489466, -0.1544624826283827, \
+         0.42763404034839847, -0.5777500326488034, 0.6632158605467084]\n\
+         [end]\nq = [0.5932147259128815, -1.0075391713168471, -0.7007178245362229, \
+         1.0618274652680406, 0.9796120298431625, -2.057409534451358]\n\
+         [actuation]\nmode = \"eua\"\n",
+    );
+    let json = TempFile::new("R.json");
+    let r = dmoc(&[
+        "fish",
+        "strike",
+        inst.arg(),
+        "--multistart",
+        "3",
+        "--hops",
+        "0",
+        "--out",
+        json.arg(),
+    ]);
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let v = json.json();
+    assert_eq!(v["best_start"], "roll-", "{}", r.stdout);
+    let check = &v["resolution"];
+    assert_eq!(check["status"], "optimal", "{check}");
+    assert_eq!(check["resolved"], true, "{check}");
+    let iterations = num(check, "iterations");
+    assert!(
+        iterations > dmoc::resolution::CHECK_ITERATIONS as f64,
+        "{check}"
+    );
+    let change = num(check, "relative_change");
+    assert!(change.abs() < 1e-3, "{check}");
+    assert!(!r.stdout.contains("does not carry"), "{}", r.stdout);
+}
+
+#[test]
+fn prefer_resolved_reports_the_cheapest_resolved_optimum_and_what_it_passed_over() {
+    // A head-only strike of the paper's spread (`spec_check.py --sweep
+    // --seed 5101`, `5101_2_nose`): its cheapest optimum at N = 40 swings
+    // roll and yaw by 2.2 rad in one step and does not carry to 79 nodes.
+    let inst = TempFile::with_text(
+        "nose.toml",
+        "[body]\nsemi_axes = [4.967728659851029, 0.34731720592306814, 0.707336566013988]\n\
+         [time]\nduration = 0.8950091965691076\nnodes = 40\n\
+         [start]\nq = [0, 0, 0, -0.05397632127857252, 0.11701818522100021, -0.15194506017603127]\n\
+         qdot = [7.004830050717402, -0.6844562709205328, -1.2920827994882111, 0, 0, 0]\n\
+         [end]\nnose = [1.8506319503605484, -0.5771821290295454, 1.3215177256406383]\n",
+    );
+    let json = TempFile::new("R.json");
+    let args = |prefer: bool| {
+        let mut a = vec![
+            "fish",
+            "strike",
+            inst.arg(),
+            "--multistart",
+            "1",
+            "--hops",
+            "0",
+            "--out",
+            json.arg(),
+        ];
+        if prefer {
+            a.push("--prefer-resolved");
+        }
+        a
+    };
+    // By default the cheapest optimum is reported, with the check's warning.
+    let r = dmoc(&args(false));
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let plain = json.json();
+    assert_eq!(plain["resolution"]["resolved"], false, "{}", r.stdout);
+    assert!(plain["passed_over"].is_null());
+    let cheapest = num(&plain, "objective");
+    // With --prefer-resolved the next-cheapest distinct optimum, resolved.
+    let r = dmoc(&args(true));
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let v = json.json();
+    has_keys(&v, FISH_KEYS);
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["resolution"]["resolved"], true, "{}", v["resolution"]);
+    let passed = &v["passed_over"];
+    assert_eq!(num(passed, "objective"), cheapest, "{passed}");
+    assert_eq!(passed["start"], plain["best_start"], "{passed}");
+    assert_eq!(passed["resolution"]["resolved"], false, "{passed}");
+    assert_ne!(v["best_start"], passed["start"]);
+    let objective = num(&v, "objective");
+    assert!(objective > cheapest, "{objective} vs {cheapest}");
+    // The reported optimum is one the starts reached, and the flags follow it.
+    let starts = v["starts"].as_array().unwrap();
+    let reached: Vec<&Value> = starts
+        .iter()
+        .filter(|s| s["reached_best"] == true)
+        .collect();
+    assert_eq!(reached.len() as f64, num(&v, "reached_best"));
+    assert!(
+        reached
+            .iter()
+            .all(|s| rel(num(s, "objective"), objective) < 1e-6)
+    );
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings[0].contains("is under-resolved") && warnings[0].contains("cheapest resolved"),
+        "{warnings:?}"
+    );
+    // The passed-over optimum's own warnings went with it.
+    assert!(
+        !warnings
+            .iter()
+            .any(|w| w.contains("single step") || w.contains("does not carry")),
+        "{warnings:?}"
+    );
+    assert!(r.stdout.contains("passed over: "), "{}", r.stdout);
+    // It needs the check.
+    let r = dmoc(&[
+        "fish",
+        "strike",
+        "--prefer-resolved",
+        "--no-resolution-check",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.describe());
 }
 
 #[test]

@@ -42,6 +42,15 @@ pub const RESOLVED_CHANGE: f64 = 0.02;
 /// N = 159 doing so.
 pub const CHECK_ITERATIONS: usize = 25;
 
+/// Further iterations of a refinement that reached [`CHECK_ITERATIONS`]
+/// with its objective still within [`RESOLVED_CHANGE`]: 100, from its last
+/// iterate and multipliers. Such a refinement has not left the branch; it
+/// is slow (a strike without a surge force, refined from 40 to 79 nodes,
+/// crawled 113 iterations under a regularized Hessian to an optimum 0.007 %
+/// from the coarse one), and a verdict read off its 25th iterate would be
+/// a false alarm.
+pub const EXTENDED_CHECK_ITERATIONS: usize = 100;
+
 /// The grid a resolution check refines an `N`-node optimum on: `2N − 1`
 /// nodes (half the step, the old nodes among the new), or `None` above
 /// [`MAX_NODES`].
@@ -71,7 +80,7 @@ pub struct ResolutionCheck {
     /// The largest change of every coordinate between the two trajectories
     /// at the nodes they share (node `k` of the optimum, `2k` of the refinement).
     pub largest_change: Vec<f64>,
-    /// The refinement's iterations.
+    /// The refinement's iterations (with the [`EXTENDED_CHECK_ITERATIONS`] phase, if it ran).
     pub iterations: usize,
     /// Its wall-clock seconds.
     pub seconds: f64,
@@ -132,7 +141,9 @@ impl ResolutionCheck {
 
 /// Checks the resolution of `best`, an optimum of `spec` (on `spec.nodes`
 /// nodes, [`fine_nodes`] defined): refines it on `2N − 1` nodes with
-/// `settings`, at most [`CHECK_ITERATIONS`] iterations, from the start
+/// `settings`, at most [`CHECK_ITERATIONS`] iterations (and
+/// [`EXTENDED_CHECK_ITERATIONS`] more when the objective has not yet moved
+/// by [`RESOLVED_CHANGE`]), from the start
 /// `refinement(fine, coarse_layout, name, best)` builds (for most problems
 /// [`crate::continuation::refinement_start`]).
 ///
@@ -168,9 +179,24 @@ pub fn check<E: From<OcpError>>(
         verbose: false,
         ..settings.clone()
     };
-    let r = ocp::solve(sys, &fine_spec, &refine, &start.start)?;
-    let relative_change =
-        (r.objective - best.objective) / best.objective.abs().max(f64::MIN_POSITIVE);
+    let change = |r: &OcpResult| {
+        (r.objective - best.objective) / best.objective.abs().max(f64::MIN_POSITIVE)
+    };
+    let mut r = ocp::solve(sys, &fine_spec, &refine, &start.start)?;
+    let mut iterations = r.iterations;
+    if r.status == Status::IterationLimit
+        && change(&r).abs() <= RESOLVED_CHANGE
+        && settings.max_iterations > CHECK_ITERATIONS
+    {
+        let more = Settings {
+            max_iterations: (settings.max_iterations - CHECK_ITERATIONS)
+                .min(EXTENDED_CHECK_ITERATIONS),
+            ..refine
+        };
+        r = ocp::solve(sys, &fine_spec, &more, &r.warm_start())?;
+        iterations += r.iterations;
+    }
+    let relative_change = change(&r);
     let dims = best.q.first().map_or(0, Vec::len);
     let largest_change = (0..dims)
         .map(|i| {
@@ -191,7 +217,7 @@ pub fn check<E: From<OcpError>>(
         relative_change,
         fine_primal_infeasibility: r.primal_infeasibility,
         largest_change,
-        iterations: r.iterations,
+        iterations,
         seconds: t0.elapsed().as_secs_f64(),
         resolved,
     })

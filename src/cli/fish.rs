@@ -74,11 +74,17 @@ pub struct StrikeArgs {
     #[arg(long)]
     no_continuation: bool,
     /// Skip the resolution check: by default the optimum is refined once on
-    /// 2N − 1 nodes (at most 25 iterations, from its trajectory and
-    /// multipliers) and called under-resolved, with a warning, when its
-    /// objective moves by more than 2 % or the refinement does not converge.
+    /// 2N − 1 nodes (25 iterations, from its trajectory and multipliers,
+    /// and up to 100 more while its objective stays within 2 %) and called
+    /// under-resolved, with a warning, when its objective moves by more
+    /// than 2 % or the refinement does not converge.
     #[arg(long)]
     no_resolution_check: bool,
+    /// When the cheapest optimum found is under-resolved, check the next
+    /// three cheapest distinct ones and report the first resolved one (the
+    /// one passed over goes to `passed_over` in the JSON, with a warning).
+    #[arg(long, conflicts_with = "no_resolution_check")]
+    prefer_resolved: bool,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -246,11 +252,20 @@ fn strike(a: StrikeArgs) -> Result<i32, CliError> {
         }
     }
     // A check that cannot run costs the solve nothing but a warning.
-    if !a.no_resolution_check
-        && let Err(e) = solve::check_resolution(&inst, &mut r, &settings)
-    {
-        r.warnings
-            .push(format!("the resolution check could not run: {e}"));
+    if !a.no_resolution_check {
+        match solve::check_resolution(&inst, &mut r, &settings) {
+            Err(e) => r
+                .warnings
+                .push(format!("the resolution check could not run: {e}")),
+            Ok(()) if a.prefer_resolved => {
+                if let Err(e) = solve::prefer_resolved(&inst, &mut r, &settings) {
+                    r.warnings.push(format!(
+                        "the search for a resolved optimum could not run: {e}"
+                    ));
+                }
+            }
+            Ok(()) => {}
+        }
     }
     // What reading the file changed comes first among the warnings.
     r.warnings.splice(0..0, inst.notes.iter().cloned());
@@ -343,6 +358,15 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
         b.primal_infeasibility,
         b.dual_infeasibility
     );
+    if let Some(p) = &r.passed_over {
+        say!(
+            "  passed over: {:.6} (start {}), {} ({:.1} ms)",
+            p.objective,
+            p.start,
+            p.resolution.summary(),
+            1e3 * p.resolution.seconds
+        );
+    }
     if let Some(c) = &r.resolution {
         say!("  {} ({:.1} ms)", c.summary(), 1e3 * c.seconds);
     }

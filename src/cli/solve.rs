@@ -62,9 +62,10 @@ pub struct Args {
     #[arg(long)]
     coarse_nodes: Option<usize>,
     /// Skip the resolution check: by default the optimum is refined once on
-    /// 2N − 1 nodes (at most 25 iterations, from its trajectory and
-    /// multipliers) and called under-resolved, with a warning, when its
-    /// objective moves by more than 2 % or the refinement does not converge.
+    /// 2N − 1 nodes (25 iterations, from its trajectory and multipliers,
+    /// and up to 100 more while its objective stays within 2 %) and called
+    /// under-resolved, with a warning, when its objective moves by more
+    /// than 2 % or the refinement does not converge.
     #[arg(long)]
     no_resolution_check: bool,
     /// Write the result as JSON.

@@ -282,6 +282,31 @@ pub struct StrikeResult {
     pub hops: usize,
     /// The resolution check of the best optimum ([`check_resolution`]), if it ran.
     pub resolution: Option<ResolutionCheck>,
+    /// A cheaper optimum [`prefer_resolved`] passed over because it is
+    /// under-resolved, and the cheapest resolved one is reported instead.
+    pub passed_over: Option<PassedOver>,
+    /// The next-cheapest distinct optima after the best, cheapest first (at
+    /// most [`ALTERNATIVES`]), with their starts: the candidates of
+    /// [`prefer_resolved`]. Not written to the result file.
+    #[serde(skip)]
+    pub alternatives: Vec<(String, OcpResult)>,
+}
+
+/// How many next-cheapest distinct optima a result keeps
+/// ([`StrikeResult::alternatives`]) and [`prefer_resolved`] may check: 3.
+pub const ALTERNATIVES: usize = 3;
+
+/// The cheaper optimum [`prefer_resolved`] did not report.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PassedOver {
+    /// The start that reached it.
+    pub start: String,
+    /// Its objective.
+    pub objective: f64,
+    /// Its discrete cost `C_d`.
+    pub cost: f64,
+    /// Its resolution check, which it failed.
+    pub resolution: ResolutionCheck,
 }
 
 /// The problem file's system for the instance's variant.
@@ -859,14 +884,43 @@ fn report(
     };
     let best = ms.results[best_idx].clone().expect("best is a result");
     let name = ms.runs[best_idx].name.clone();
-    Ok(record(
+    // The next-cheapest distinct optima, cheapest first; ties keep the
+    // earliest start (the order of the starts, as for the best).
+    let mut optima: Vec<usize> = (0..ms.results.len())
+        .filter(|&i| {
+            ms.results[i]
+                .as_ref()
+                .is_some_and(|r| r.status == Status::Optimal)
+        })
+        .collect();
+    let objective = |i: usize| ms.results[i].as_ref().map_or(f64::NAN, |r| r.objective);
+    optima.sort_by(|&a, &b| objective(a).total_cmp(&objective(b)).then(a.cmp(&b)));
+    let mut alternatives: Vec<(String, OcpResult)> = Vec::new();
+    for i in optima {
+        let o = objective(i);
+        if multistart::same_optimum(o, best.objective)
+            || alternatives
+                .iter()
+                .any(|(_, a)| multistart::same_optimum(o, a.objective))
+        {
+            continue;
+        }
+        if alternatives.len() == ALTERNATIVES {
+            break;
+        }
+        let r = ms.results[i].clone().expect("an optimal result");
+        alternatives.push((ms.runs[i].name.clone(), r));
+    }
+    let mut r = record(
         inst,
         best,
         ms.runs,
         &name,
         reached_best,
         t0.elapsed().as_secs_f64(),
-    ))
+    );
+    r.alternatives = alternatives;
+    Ok(r)
 }
 
 fn record(
@@ -877,14 +931,10 @@ fn record(
     reached_best: usize,
     total_seconds: f64,
 ) -> StrikeResult {
-    let limit = 84f64.to_radians();
-    let pitch_bound_active = best.q.iter().any(|q| q[THETA].abs() >= limit - 1e-7);
+    let pitch_bound_active = rests_on_pitch_bound(&best);
     let mut warnings = dmoc_core::ocp::resolution_warnings(&best);
     if pitch_bound_active {
-        warnings.push(
-            "the pitch rests on its |θ| ≤ 84° bound: an artefact of the Euler-angle model, not of the fish (spec §6)"
-                .to_string(),
-        );
+        warnings.push(PITCH_BOUND_WARNING.to_string());
     }
     if best.status != Status::Optimal {
         warnings.push(format!(
@@ -906,8 +956,18 @@ fn record(
         hop_rounds: Vec::new(),
         hops: 0,
         resolution: None,
+        passed_over: None,
+        alternatives: Vec::new(),
         best,
     }
+}
+
+const PITCH_BOUND_WARNING: &str = "the pitch rests on its |θ| ≤ 84° bound: an artefact of the Euler-angle model, not of the fish (spec §6)";
+
+/// Whether the pitch of `r` rests on its `±84°` bound at some node.
+fn rests_on_pitch_bound(r: &OcpResult) -> bool {
+    let limit = 84f64.to_radians();
+    r.q.iter().any(|q| q[THETA].abs() >= limit - 1e-7)
 }
 
 /// Checks the resolution of `r`'s optimum ([`dmoc_core::resolution`]): refined
@@ -942,6 +1002,89 @@ pub fn check_resolution(
         }
     }
     r.resolution = Some(check);
+    Ok(())
+}
+
+/// Reports the cheapest resolved optimum instead of a cheaper under-resolved
+/// one: when [`check_resolution`] found `r`'s optimum under-resolved, checks
+/// the next-cheapest distinct optima of the run ([`StrikeResult::alternatives`],
+/// cheapest first) and makes the first resolved one `r`'s optimum, the one
+/// passed over recorded in [`StrikeResult::passed_over`] with a warning.
+/// Leaves `r` as it is (with a warning saying so) when none of them is
+/// resolved, and does nothing when the optimum is resolved or was not checked.
+///
+/// The discrete problem's cheapest optimum is the under-resolved one; a
+/// study of strikes wants optima that the finer grids keep (a head-only
+/// strike's cheapest optimum at N = 40 swings roll and yaw by 2.2 rad in one
+/// step, and moved by +6853 % at N = 79, while twelve starts reached a
+/// resolved one 11 % costlier).
+pub fn prefer_resolved(
+    inst: &FishInstance,
+    r: &mut StrikeResult,
+    settings: &Settings,
+) -> Result<(), FishError> {
+    if r.resolution.as_ref().is_none_or(|c| c.resolved) {
+        return Ok(());
+    }
+    let sys = build_system(inst)?;
+    for k in 0..r.alternatives.len() {
+        let check = resolution::check(
+            sys.as_ref(),
+            &inst.spec,
+            settings,
+            &r.alternatives[k].1,
+            |fine, coarse_layout, name, best| {
+                refinement_start(inst, fine, coarse_layout, name, best)
+            },
+        )?;
+        if !check.resolved {
+            continue;
+        }
+        let (start, alternative) = r.alternatives.remove(k);
+        let cheaper = std::mem::replace(&mut r.best, alternative);
+        let passed = PassedOver {
+            start: std::mem::replace(&mut r.best_start, start),
+            objective: cheaper.objective,
+            cost: cheaper.cost,
+            resolution: r.resolution.replace(check).expect("checked above"),
+        };
+        let best = r.best.objective;
+        for run in &mut r.starts {
+            run.reached_best =
+                run.status == Status::Optimal && multistart::same_optimum(run.objective, best);
+        }
+        r.reached_best = r.starts.iter().filter(|s| s.reached_best).count();
+        let last = r.best.q.last().cloned().unwrap_or_default();
+        r.final_nose = nose(inst.body.semi_axes[0], &last);
+        r.pitch_bound_active = rests_on_pitch_bound(&r.best);
+        // The passed-over optimum's own warnings go; the resolved one's
+        // trajectory signs are superseded by its check.
+        let mut own = ocp::resolution_warnings(&cheaper);
+        own.push(PITCH_BOUND_WARNING.to_string());
+        own.extend(passed.resolution.warning());
+        r.warnings.retain(|w| !own.contains(w));
+        r.warnings.insert(0, format!(
+            "the cheapest optimum found, {:.6} (start {}), is under-resolved: refined at N = {} it \
+             ended {} at {:+.2} %; reporting the cheapest resolved one, {:+.2} % costlier \
+             (`passed_over` in the result file)",
+            passed.objective,
+            passed.start,
+            passed.resolution.fine_nodes,
+            passed.resolution.status,
+            100.0 * passed.resolution.relative_change,
+            100.0 * (best - passed.objective) / passed.objective.abs().max(f64::MIN_POSITIVE)
+        ));
+        if r.pitch_bound_active {
+            r.warnings.push(PITCH_BOUND_WARNING.to_string());
+        }
+        r.passed_over = Some(passed);
+        return Ok(());
+    }
+    r.warnings.push(format!(
+        "no resolved optimum among the {} next-cheapest distinct optima found either; \
+         the cheapest is reported",
+        r.alternatives.len()
+    ));
     Ok(())
 }
 

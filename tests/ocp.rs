@@ -694,6 +694,29 @@ fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_gues
         best.objective
     );
     assert_boundary_data(best, &inst.spec);
+    // The distinct optima, cheapest first, the best among them first; every
+    // optimal start reached one of them, the earliest start stands for each.
+    let distinct = a.distinct_optima(usize::MAX);
+    assert_eq!(distinct[0], a.best.unwrap());
+    let objective = |i: usize| a.runs[i].objective;
+    assert!(distinct.windows(2).all(|w| objective(w[0]) < objective(w[1])));
+    assert!(
+        distinct
+            .windows(2)
+            .all(|w| !multistart::same_optimum(objective(w[0]), objective(w[1])))
+    );
+    for (i, r) in a.runs.iter().enumerate() {
+        if r.status == Status::Optimal {
+            let d = distinct
+                .iter()
+                .find(|&&d| multistart::same_optimum(objective(d), r.objective))
+                .expect("every optimum is listed");
+            assert!(*d <= i, "{} stands for {}", a.runs[*d].name, r.name);
+        }
+    }
+    assert_eq!(a.distinct_optima(2), distinct[..2.min(distinct.len())]);
+    println!("{} distinct optima of 12 starts", distinct.len());
+    assert!(distinct.len() >= 3, "{distinct:?}");
 }
 
 #[test]

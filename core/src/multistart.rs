@@ -78,6 +78,34 @@ impl Multistart {
         self.runs.iter().filter(|r| r.reached_best).count()
     }
 
+    /// The indices of at most `k` distinct optima ([`same_optimum`]),
+    /// cheapest first, each the earliest start that reached it: the best
+    /// optimum first.
+    pub fn distinct_optima(&self, k: usize) -> Vec<usize> {
+        let objective = |i: usize| self.results[i].as_ref().map_or(f64::NAN, |r| r.objective);
+        let mut optimal: Vec<usize> = (0..self.results.len())
+            .filter(|&i| {
+                self.results[i]
+                    .as_ref()
+                    .is_some_and(|r| r.status == Status::Optimal)
+            })
+            .collect();
+        optimal.sort_by(|&a, &b| objective(a).total_cmp(&objective(b)).then(a.cmp(&b)));
+        let mut distinct: Vec<usize> = Vec::new();
+        for i in optimal {
+            if distinct.len() == k {
+                break;
+            }
+            if !distinct
+                .iter()
+                .any(|&d| same_optimum(objective(i), objective(d)))
+            {
+                distinct.push(i);
+            }
+        }
+        distinct
+    }
+
     /// One line for progress reports: how many starts at `nodes` nodes were
     /// optimal, the best and where it came from, the wall time.
     pub fn summary(&self, nodes: usize) -> String {

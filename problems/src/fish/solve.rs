@@ -884,33 +884,15 @@ fn report(
     };
     let best = ms.results[best_idx].clone().expect("best is a result");
     let name = ms.runs[best_idx].name.clone();
-    // The next-cheapest distinct optima, cheapest first; ties keep the
-    // earliest start (the order of the starts, as for the best).
-    let mut optima: Vec<usize> = (0..ms.results.len())
-        .filter(|&i| {
-            ms.results[i]
-                .as_ref()
-                .is_some_and(|r| r.status == Status::Optimal)
-        })
+    // The next-cheapest distinct optima after the best (which
+    // `distinct_optima` lists first).
+    let alternatives: Vec<(String, OcpResult)> = ms
+        .distinct_optima(ALTERNATIVES + 1)
+        .into_iter()
+        .filter_map(|i| Some((ms.runs[i].name.clone(), ms.results[i].clone()?)))
+        .filter(|(_, r)| !multistart::same_optimum(r.objective, best.objective))
+        .take(ALTERNATIVES)
         .collect();
-    let objective = |i: usize| ms.results[i].as_ref().map_or(f64::NAN, |r| r.objective);
-    optima.sort_by(|&a, &b| objective(a).total_cmp(&objective(b)).then(a.cmp(&b)));
-    let mut alternatives: Vec<(String, OcpResult)> = Vec::new();
-    for i in optima {
-        let o = objective(i);
-        if multistart::same_optimum(o, best.objective)
-            || alternatives
-                .iter()
-                .any(|(_, a)| multistart::same_optimum(o, a.objective))
-        {
-            continue;
-        }
-        if alternatives.len() == ALTERNATIVES {
-            break;
-        }
-        let r = ms.results[i].clone().expect("an optimal result");
-        alternatives.push((ms.runs[i].name.clone(), r));
-    }
     let mut r = record(
         inst,
         best,

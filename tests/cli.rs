@@ -458,6 +458,81 @@ fn solve_warns_of_an_under_resolved_optimum_and_continues_in_n() {
 }
 
 #[test]
+fn solve_prefer_resolved_passes_over_a_cheaper_artefact() {
+    // The double pendulum at N = 25, twelve starts: the cheapest optimum
+    // (57.66, from random-5) moves by +10 % on 49 nodes; the next distinct
+    // one moves by 0.4 %, and --prefer-resolved reports it.
+    let json = TempFile::new("P.json");
+    let args = |prefer: bool| {
+        let mut a = vec![
+            "solve",
+            "double_pendulum",
+            "--nodes",
+            "25",
+            "--multistart",
+            "12",
+            "--out",
+            json.arg(),
+        ];
+        if prefer {
+            a.push("--prefer-resolved");
+        }
+        a
+    };
+    let r = dmoc(&args(false));
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let plain = json.json();
+    assert_eq!(
+        plain["resolution"]["resolved"], false,
+        "{}",
+        plain["resolution"]
+    );
+    assert!(plain["passed_over"].is_null());
+    let r = dmoc(&args(true));
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let v = json.json();
+    assert_eq!(v["status"], "optimal");
+    let check = &v["resolution"];
+    assert_eq!(check["resolved"], true, "{check}");
+    assert!(num(check, "relative_change").abs() <= 0.02, "{check}");
+    let passed = &v["passed_over"];
+    assert_eq!(
+        num(passed, "objective"),
+        num(&plain, "objective"),
+        "{passed}"
+    );
+    for key in [
+        "status",
+        "fine_objective",
+        "relative_change",
+        "iterations",
+        "resolved",
+    ] {
+        assert_eq!(
+            passed["resolution"][key], plain["resolution"][key],
+            "{key}: {passed}"
+        );
+    }
+    assert!(num(&v, "objective") > num(passed, "objective"));
+    let warnings = v["warnings"].as_array().unwrap();
+    assert!(
+        warnings.iter().any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("is under-resolved") && w.contains("cheapest resolved"))),
+        "{warnings:?}"
+    );
+    // The reported optimum's check supersedes the trajectory signs, and the
+    // passed-over one's warnings are not repeated.
+    assert!(
+        !warnings.iter().any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("zigzags") || w.contains("moves by +"))),
+        "{warnings:?}"
+    );
+}
+
+#[test]
 fn solve_honours_nodes_duration_and_parameters() {
     let json = TempFile::new("R.json");
     let r = dmoc(&[

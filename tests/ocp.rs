@@ -699,7 +699,11 @@ fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_gues
     let distinct = a.distinct_optima(usize::MAX);
     assert_eq!(distinct[0], a.best.unwrap());
     let objective = |i: usize| a.runs[i].objective;
-    assert!(distinct.windows(2).all(|w| objective(w[0]) < objective(w[1])));
+    assert!(
+        distinct
+            .windows(2)
+            .all(|w| objective(w[0]) < objective(w[1]))
+    );
     assert!(
         distinct
             .windows(2)

@@ -223,6 +223,74 @@ pub fn check<E: From<OcpError>>(
     })
 }
 
+/// How many next-cheapest distinct optima a `--prefer-resolved` checks when
+/// the cheapest fails its check: 3.
+pub const CANDIDATES: usize = 3;
+
+/// A cheaper optimum passed over for the cheapest resolved one.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PassedOver {
+    /// The start that reached it.
+    pub start: String,
+    /// Its objective.
+    pub objective: f64,
+    /// Its discrete cost `C_d`.
+    pub cost: f64,
+    /// Its resolution check, which it failed.
+    pub resolution: ResolutionCheck,
+}
+
+/// The first of `candidates` (optima of `spec`, cheapest first) that passes
+/// a resolution check ([`check`] with `refinement`), with its check; `None`
+/// when none does. What the callers' `--prefer-resolved` reports instead of
+/// a cheapest optimum that failed its own check.
+pub fn first_resolved<E: From<OcpError>>(
+    sys: &dyn System,
+    spec: &Spec,
+    settings: &Settings,
+    candidates: &[&OcpResult],
+    refinement: impl Fn(&Dmoc<'_>, &Layout, &str, &OcpResult) -> Result<NamedStart, E>,
+) -> Result<Option<(usize, ResolutionCheck)>, E> {
+    for (i, c) in candidates.iter().enumerate() {
+        let verdict = check(sys, spec, settings, c, &refinement)?;
+        if verdict.resolved {
+            return Ok(Some((i, verdict)));
+        }
+    }
+    Ok(None)
+}
+
+/// The warning of a `--prefer-resolved` that found no resolved optimum
+/// among `candidates` next-cheapest distinct ones.
+pub fn none_resolved_warning(candidates: usize) -> String {
+    match candidates {
+        0 => "no other distinct optimum was found to prefer to the cheapest, under-resolved one"
+            .to_string(),
+        k => format!(
+            "no resolved optimum among the {k} next-cheapest distinct optima either; \
+             the cheapest is reported"
+        ),
+    }
+}
+
+impl PassedOver {
+    /// The warning of a result that reports an optimum of objective
+    /// `reported` (resolved) instead of this one.
+    pub fn warning(&self, reported: f64) -> String {
+        format!(
+            "the cheapest optimum found, {:.6} (start {}), is under-resolved: refined at N = {} it \
+             ended {} at {:+.2} %; reporting the cheapest resolved one, {:+.2} % costlier \
+             (`passed_over` in the result file)",
+            self.objective,
+            self.start,
+            self.resolution.fine_nodes,
+            self.resolution.status,
+            100.0 * self.resolution.relative_change,
+            100.0 * (reported - self.objective) / self.objective.abs().max(f64::MIN_POSITIVE)
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -277,5 +345,27 @@ mod tests {
                 .summary()
                 .ends_with("under-resolved")
         );
+    }
+
+    #[test]
+    fn a_passed_over_optimum_names_its_start_its_check_and_the_premium() {
+        let p = PassedOver {
+            start: "random-5".into(),
+            objective: 100.0,
+            cost: 100.0,
+            resolution: verdict(Status::Optimal, 0.1),
+        };
+        let w = p.warning(125.0);
+        for part in [
+            "100.000000",
+            "start random-5",
+            "N = 79",
+            "+10.00 %",
+            "+25.00 % costlier",
+        ] {
+            assert!(w.contains(part), "{part}: {w}");
+        }
+        assert!(none_resolved_warning(0).contains("no other distinct optimum"));
+        assert!(none_resolved_warning(3).contains("the 3 next-cheapest"));
     }
 }

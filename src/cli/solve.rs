@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use dmoc::basin_hopping::{self, Hopping};
 use dmoc::multistart::MAX_STARTS;
 use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};
-use dmoc::resolution::{self, ResolutionCheck};
+use dmoc::resolution::{self, PassedOver, ResolutionCheck};
 use dmoc::sqp::Status;
 use dmoc::transcription::{Dmoc, Guess, MAX_NODES};
 use dmoc::{continuation, multistart};
@@ -68,6 +68,12 @@ pub struct Args {
     /// than 2 % or the refinement does not converge.
     #[arg(long)]
     no_resolution_check: bool,
+    /// When the cheapest optimum of a multistart is under-resolved, check
+    /// the next three cheapest distinct ones and report the first resolved
+    /// one (the one passed over goes to `passed_over` in the JSON, with a
+    /// warning).
+    #[arg(long, conflicts_with = "no_resolution_check")]
+    prefer_resolved: bool,
     /// Write the result as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -124,22 +130,31 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     }
     let sys = entry.build(&inst.params)?;
     let mut warnings = inst.notes.clone();
-    let result = match a.coarse_nodes {
+    let Outcome {
+        best: mut result,
+        alternatives,
+    } = match a.coarse_nodes {
         Some(n0) => {
             let (r, w) = continued(sys.as_ref(), &inst, guess, a.multistart, a.hops, n0)?;
             warnings.extend(w);
             r
         }
-        None if a.multistart == 1 && a.hops == 0 => ocp::solve(
-            sys.as_ref(),
-            &inst.spec,
-            &inst.settings,
-            &StartPoint::Guess(guess),
-        )?,
+        None if a.multistart == 1 && a.hops == 0 => Outcome {
+            best: Picked {
+                start: guess_name(guess).to_string(),
+                result: ocp::solve(
+                    sys.as_ref(),
+                    &inst.spec,
+                    &inst.settings,
+                    &StartPoint::Guess(guess),
+                )?,
+            },
+            alternatives: Vec::new(),
+        },
         None => best_of_starts(sys.as_ref(), &inst, guess, a.multistart, a.hops)?,
     };
-    let check = if a.no_resolution_check
-        || result.status != Status::Optimal
+    let mut check = if a.no_resolution_check
+        || result.result.status != Status::Optimal
         || resolution::fine_nodes(inst.spec.nodes).is_none()
     {
         None
@@ -149,14 +164,43 @@ pub fn run(a: Args) -> Result<i32, CliError> {
             sys.as_ref(),
             &inst.spec,
             &inst.settings,
-            &result,
-            |fine, layout, name, r| -> Result<_, OcpError> {
-                Ok(continuation::refinement_start(fine, layout, name, r))
-            },
+            &result.result,
+            refinement,
         )
         .map_err(|e| warnings.push(format!("the resolution check could not run: {e}")))
         .ok()
     };
+    let mut passed_over = None;
+    if a.prefer_resolved
+        && let Some(failed) = check.as_ref().filter(|c| !c.resolved)
+    {
+        let candidates: Vec<&OcpResult> = alternatives.iter().map(|p| &p.result).collect();
+        match resolution::first_resolved(
+            sys.as_ref(),
+            &inst.spec,
+            &inst.settings,
+            &candidates,
+            refinement,
+        ) {
+            Ok(Some((k, resolved))) => {
+                let cheaper = std::mem::replace(&mut result, alternatives[k].clone());
+                let p = PassedOver {
+                    start: cheaper.start,
+                    objective: cheaper.result.objective,
+                    cost: cheaper.result.cost,
+                    resolution: failed.clone(),
+                };
+                warnings.push(p.warning(result.result.objective));
+                passed_over = Some(p);
+                check = Some(resolved);
+            }
+            Ok(None) => warnings.push(resolution::none_resolved_warning(alternatives.len())),
+            Err(e) => warnings.push(format!(
+                "the search for a resolved optimum could not run: {e}"
+            )),
+        }
+    }
+    let result = result.result;
     // The trajectory's signs of under-resolution, unless the check found
     // the optimum resolved (the measurement supersedes them); then the
     // check's own warning.
@@ -188,6 +232,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
             result: &result,
             warnings: &warnings,
             resolution: check.as_ref(),
+            passed_over: passed_over.as_ref(),
         };
         let text = serde_json::to_string_pretty(&out).map_err(|e| CliError(e.to_string()))?;
         write_file(p, &text)?;
@@ -216,6 +261,41 @@ struct Output<'a> {
     warnings: &'a [String],
     /// The resolution check, if it ran.
     resolution: Option<&'a ResolutionCheck>,
+    /// The cheaper, under-resolved optimum `--prefer-resolved` passed over.
+    passed_over: Option<&'a PassedOver>,
+}
+
+/// The start of a resolution check's refinement: the optimum resampled,
+/// its multipliers carried ([`continuation::refinement_start`]).
+fn refinement(
+    fine: &Dmoc<'_>,
+    layout: &dmoc::transcription::Layout,
+    name: &str,
+    r: &OcpResult,
+) -> Result<multistart::NamedStart, OcpError> {
+    Ok(continuation::refinement_start(fine, layout, name, r))
+}
+
+/// A result and the start that reached it.
+#[derive(Clone)]
+struct Picked {
+    start: String,
+    result: OcpResult,
+}
+
+/// What a solve reports: its best result, and the next-cheapest distinct
+/// optima for `--prefer-resolved`.
+struct Outcome {
+    best: Picked,
+    alternatives: Vec<Picked>,
+}
+
+/// The start name of a single solve from `guess`.
+fn guess_name(guess: Guess) -> &'static str {
+    match guess {
+        Guess::Linear => "linear",
+        Guess::Quadratic => "quadratic",
+    }
 }
 
 /// The multistart of `dmoc solve`: its best optimum (else its least
@@ -226,7 +306,7 @@ fn best_of_starts(
     guess: Guess,
     k: usize,
     hops: usize,
-) -> Result<OcpResult, CliError> {
+) -> Result<Outcome, CliError> {
     let nlp = Dmoc::new(sys, inst.spec.clone()).map_err(|e| CliError(e.to_string()))?;
     let starts = multistart::generic_starts(&nlp, guess, k);
     let mut ms = multistart::solve(sys, &inst.spec, &inst.settings, &starts)?;
@@ -281,7 +361,7 @@ fn continued(
     k: usize,
     hops: usize,
     coarse_nodes: usize,
-) -> Result<(OcpResult, Vec<String>), CliError> {
+) -> Result<(Outcome, Vec<String>), CliError> {
     let n = sys.info().coords.len();
     let c = continuation::solve_with(
         sys,
@@ -316,8 +396,10 @@ fn continued(
     Ok((pick(c.last, n)?, c.warnings))
 }
 
-/// The best optimum of a multistart, else its least infeasible result.
-fn pick(mut ms: multistart::Multistart, k: usize) -> Result<OcpResult, CliError> {
+/// The best optimum of a multistart (else its least infeasible result) and
+/// the next-cheapest distinct optima after it, at most
+/// [`resolution::CANDIDATES`], cheapest first.
+fn pick(mut ms: multistart::Multistart, k: usize) -> Result<Outcome, CliError> {
     let pick = ms.best.or_else(|| {
         (0..ms.results.len())
             .filter(|&i| ms.results[i].is_some())
@@ -330,8 +412,25 @@ fn pick(mut ms: multistart::Multistart, k: usize) -> Result<OcpResult, CliError>
                 p(i).total_cmp(&p(j))
             })
     });
-    match pick {
-        Some(i) => Ok(ms.results[i].take().expect("picked a start with a result")),
-        None => Err(CliError(format!("none of the {k} starts could be solved"))),
-    }
+    let Some(i) = pick else {
+        return Err(CliError(format!("none of the {k} starts could be solved")));
+    };
+    let objective = |j: usize| ms.runs[j].objective;
+    let alternatives: Vec<usize> = ms
+        .distinct_optima(resolution::CANDIDATES + 1)
+        .into_iter()
+        .filter(|&j| !multistart::same_optimum(objective(j), objective(i)))
+        .take(resolution::CANDIDATES)
+        .collect();
+    let mut take = |j: usize| {
+        Some(Picked {
+            start: ms.runs[j].name.clone(),
+            result: ms.results[j].take()?,
+        })
+    };
+    let best = take(i).expect("picked a start with a result");
+    Ok(Outcome {
+        best,
+        alternatives: alternatives.into_iter().filter_map(&mut take).collect(),
+    })
 }

@@ -27,7 +27,7 @@ use dmoc_core::Real;
 use dmoc_core::basin_hopping::{self, Hopping, Round};
 use dmoc_core::multistart::{self, NamedStart, StartRun};
 use dmoc_core::ocp::{self, OcpError, OcpResult, StartPoint};
-use dmoc_core::resolution::{self, ResolutionCheck};
+use dmoc_core::resolution::{self, PassedOver, ResolutionCheck};
 use dmoc_core::rotation::euler_xyz;
 use dmoc_core::sqp::{Settings, Start, Status};
 use dmoc_core::system::{Problem, ProblemError, System};
@@ -286,27 +286,10 @@ pub struct StrikeResult {
     /// under-resolved, and the cheapest resolved one is reported instead.
     pub passed_over: Option<PassedOver>,
     /// The next-cheapest distinct optima after the best, cheapest first (at
-    /// most [`ALTERNATIVES`]), with their starts: the candidates of
+    /// most [`resolution::CANDIDATES`]), with their starts: the candidates of
     /// [`prefer_resolved`]. Not written to the result file.
     #[serde(skip)]
     pub alternatives: Vec<(String, OcpResult)>,
-}
-
-/// How many next-cheapest distinct optima a result keeps
-/// ([`StrikeResult::alternatives`]) and [`prefer_resolved`] may check: 3.
-pub const ALTERNATIVES: usize = 3;
-
-/// The cheaper optimum [`prefer_resolved`] did not report.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct PassedOver {
-    /// The start that reached it.
-    pub start: String,
-    /// Its objective.
-    pub objective: f64,
-    /// Its discrete cost `C_d`.
-    pub cost: f64,
-    /// Its resolution check, which it failed.
-    pub resolution: ResolutionCheck,
 }
 
 /// The problem file's system for the instance's variant.
@@ -887,11 +870,11 @@ fn report(
     // The next-cheapest distinct optima after the best (which
     // `distinct_optima` lists first).
     let alternatives: Vec<(String, OcpResult)> = ms
-        .distinct_optima(ALTERNATIVES + 1)
+        .distinct_optima(resolution::CANDIDATES + 1)
         .into_iter()
         .filter_map(|i| Some((ms.runs[i].name.clone(), ms.results[i].clone()?)))
         .filter(|(_, r)| !multistart::same_optimum(r.objective, best.objective))
-        .take(ALTERNATIVES)
+        .take(resolution::CANDIDATES)
         .collect();
     let mut r = record(
         inst,
@@ -1009,19 +992,15 @@ pub fn prefer_resolved(
         return Ok(());
     }
     let sys = build_system(inst)?;
-    for k in 0..r.alternatives.len() {
-        let check = resolution::check(
-            sys.as_ref(),
-            &inst.spec,
-            settings,
-            &r.alternatives[k].1,
-            |fine, coarse_layout, name, best| {
-                refinement_start(inst, fine, coarse_layout, name, best)
-            },
-        )?;
-        if !check.resolved {
-            continue;
-        }
+    let candidates: Vec<&OcpResult> = r.alternatives.iter().map(|(_, a)| a).collect();
+    let found = resolution::first_resolved(
+        sys.as_ref(),
+        &inst.spec,
+        settings,
+        &candidates,
+        |fine, coarse_layout, name, best| refinement_start(inst, fine, coarse_layout, name, best),
+    )?;
+    if let Some((k, check)) = found {
         let (start, alternative) = r.alternatives.remove(k);
         let cheaper = std::mem::replace(&mut r.best, alternative);
         let passed = PassedOver {
@@ -1045,28 +1024,15 @@ pub fn prefer_resolved(
         own.push(PITCH_BOUND_WARNING.to_string());
         own.extend(passed.resolution.warning());
         r.warnings.retain(|w| !own.contains(w));
-        r.warnings.insert(0, format!(
-            "the cheapest optimum found, {:.6} (start {}), is under-resolved: refined at N = {} it \
-             ended {} at {:+.2} %; reporting the cheapest resolved one, {:+.2} % costlier \
-             (`passed_over` in the result file)",
-            passed.objective,
-            passed.start,
-            passed.resolution.fine_nodes,
-            passed.resolution.status,
-            100.0 * passed.resolution.relative_change,
-            100.0 * (best - passed.objective) / passed.objective.abs().max(f64::MIN_POSITIVE)
-        ));
+        r.warnings.insert(0, passed.warning(best));
         if r.pitch_bound_active {
             r.warnings.push(PITCH_BOUND_WARNING.to_string());
         }
         r.passed_over = Some(passed);
         return Ok(());
     }
-    r.warnings.push(format!(
-        "no resolved optimum among the {} next-cheapest distinct optima found either; \
-         the cheapest is reported",
-        r.alternatives.len()
-    ));
+    r.warnings
+        .push(resolution::none_resolved_warning(r.alternatives.len()));
     Ok(())
 }
 

@@ -886,3 +886,71 @@ fn a_continuation_without_a_coarse_optimum_solves_its_starts_on_the_fine_grid_an
     assert!(matches!(err, OcpError::Continuation(_)), "{err}");
     assert!(err.to_string().contains("N = 120; got 120"), "{err}");
 }
+
+#[test]
+fn a_grid_where_every_refinement_ends_solves_its_own_starts_and_refines_on_from_them() {
+    use dmoc::continuation;
+    use dmoc::multistart;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    // The refinements to N = 60 start far off (every variable times 1e3):
+    // none converges within the refinement's limit, as from the optima of a
+    // coarse grid that are its artefacts. The starts are then solved at 60
+    // and their optima refined to 120 as usual.
+    let (sys, inst) = shipped("pendulum");
+    let spec = Spec {
+        nodes: 120,
+        ..inst.spec.clone()
+    };
+    let spoiled = AtomicUsize::new(0);
+    let c = continuation::solve_with(
+        sys.as_ref(),
+        &spec,
+        &inst.settings,
+        30,
+        |nlp| Ok::<_, OcpError>(multistart::generic_starts(nlp, Guess::Linear, 2)),
+        |fine, layout, name, coarse| {
+            let mut s = continuation::refinement_start(fine, layout, name, coarse);
+            if fine.layout().nodes == 60
+                && spoiled.load(Ordering::SeqCst) < 2
+                && let StartPoint::Point(p) = &mut s.start
+            {
+                spoiled.fetch_add(1, Ordering::SeqCst);
+                p.x.iter_mut().for_each(|v| *v *= 1e3);
+                p.lambda = None;
+            }
+            Ok(s)
+        },
+        None,
+    )
+    .unwrap();
+    let nodes: Vec<(usize, bool)> = c.levels.iter().map(|l| (l.nodes, l.refined)).collect();
+    println!("{nodes:?}; {:?}", c.warnings);
+    assert_eq!(nodes, [(30, false), (60, true), (60, false), (120, true)]);
+    assert!(
+        c.levels[1].runs.iter().all(|r| r.status != Status::Optimal),
+        "{:?}",
+        c.levels[1].runs
+    );
+    assert_eq!(c.warnings.len(), 1, "{:?}", c.warnings);
+    assert!(
+        c.warnings[0].contains("no refinement converged at N = 60"),
+        "{:?}",
+        c.warnings
+    );
+    let best = c.last.best_result().expect("an optimum at N = 120");
+    assert_eq!(best.status, Status::Optimal);
+    assert_eq!(best.t.len(), 120);
+    assert!(c.last.runs.iter().all(|r| r.name.ends_with("(N = 60)")));
+    // The same optimum as the continuation without the spoiled refinements.
+    let plain = continuation::solve(sys.as_ref(), &spec, &inst.settings, 30, |nlp| {
+        multistart::generic_starts(nlp, Guess::Linear, 2)
+    })
+    .unwrap();
+    let reference = plain.last.best_result().expect("an optimum");
+    assert!(
+        rel(best.objective, reference.objective) < 1e-6,
+        "{} vs {}",
+        best.objective,
+        reference.objective
+    );
+}

@@ -12,6 +12,9 @@
 //! problem's own `N`; the best refined optimum is the answer. A refinement
 //! from a grid half as fine starts close to its branch's optimum and
 //! converges in a few iterations; one that wanders off is cut by the limit.
+//! When every refinement on a grid ends so (the coarser grid's optima were
+//! its artefacts), the starts are solved on that grid, and the continuation
+//! goes on from its optima.
 //!
 //! What does not live here: which starts to solve (see [`crate::multistart`],
 //! and the fish's own, which it hands to [`solve_with`]).
@@ -145,10 +148,13 @@ pub struct Continuation {
     /// The solves on the problem's own grid — the refinements, or the starts
     /// when nothing could be refined; its best is the answer.
     pub last: Multistart,
-    /// The basin hopping on the coarse grid (its hops are runs of `levels[0]`).
+    /// The basin hopping on the coarse grid (its hops are runs of
+    /// `levels[0]`), and on a grid whose starts were solved because every
+    /// refinement on it ended (runs of that level).
     pub hop_rounds: Vec<Round>,
-    /// Problems met on the way: no optimum to refine, or the cheapest coarse
-    /// branch lost in a refinement.
+    /// Problems met on the way: no optimum to refine, a grid on which every
+    /// refinement ended (its starts solved there instead), or the cheapest
+    /// coarse branch lost in a refinement.
     pub warnings: Vec<String>,
     /// Wall-clock seconds of the whole continuation.
     pub seconds: f64,
@@ -156,10 +162,12 @@ pub struct Continuation {
 
 /// Continuation from `coarse_nodes` to `spec.nodes`, grids doubling: the
 /// starts `starts(coarse)` (built on the coarse transcription) solved with
-/// `settings`, then the refinements ([`refinement_start`]). If no solve on
-/// some grid is optimal (the last one included), nothing is left to refine:
-/// the starts `starts(fine)` are solved on the problem's own grid instead,
-/// with a warning. Fails only on bad data (like [`multistart::solve`]) or a
+/// `settings`, then the refinements ([`refinement_start`]). If no refinement
+/// on a grid below the problem's converges, the starts are solved on that
+/// grid and its optima refined on from there, with a warning; if nothing is
+/// left to refine even so (or on the coarse or the problem's own grid), the
+/// starts `starts(fine)` are solved on the problem's own grid instead, with
+/// a warning. Fails only on bad data (like [`multistart::solve`]) or a
 /// `coarse_nodes` outside `3 ≤ coarse_nodes < N`.
 pub fn solve(
     sys: &dyn System,
@@ -229,12 +237,15 @@ pub fn solve_with<E: From<OcpError>>(
         ..settings.clone()
     };
     let mut nodes = coarse_nodes;
+    // The cheapest branch of the optima refined, if lost on the way.
+    let mut lost: Option<String> = None;
     let mut kept: Vec<(String, OcpResult)> = to_refine(&ms)
         .into_iter()
         .map(|(name, r)| (format!("{name} (N = {coarse_nodes})"), r))
         .collect();
     while nodes < spec.nodes && !kept.is_empty() {
         nodes = (2 * nodes).min(spec.nodes);
+        let refined_from = nodes;
         let fine = Dmoc::new(sys, at(nodes)).map_err(OcpError::from)?;
         let named = kept
             .iter()
@@ -244,8 +255,8 @@ pub fn solve_with<E: From<OcpError>>(
         drop(fine);
         ms = multistart::solve(sys, &at(nodes), &refine, &named)?;
         // `named` is cheapest branch first: say so if that branch is lost.
-        if ms.runs[0].status != Status::Optimal && warnings.is_empty() {
-            warnings.push(format!(
+        if ms.runs[0].status != Status::Optimal && lost.is_none() {
+            lost = Some(format!(
                 "the refinement of the cheapest coarse branch ({}) ended {} at N = {nodes}; the optimum reported is a costlier branch's (a multistart on the fine grid itself would tell)",
                 ms.runs[0].name, ms.runs[0].status
             ));
@@ -256,7 +267,39 @@ pub fn solve_with<E: From<OcpError>>(
             runs: ms.runs.clone(),
         });
         kept = to_refine(&ms);
+        if kept.is_empty() && refined_from < spec.nodes {
+            // Every branch ended here: the coarser grid's optima were its
+            // artefacts. The starts on this grid (with the hopping), and the
+            // continuation on from its optima: on an `eua` strike at N = 160
+            // 5 s where the starts on the problem's own grid took 45 s, the
+            // same optimum (BENCHMARKS.md, "Every variant against CasADi + IPOPT").
+            warnings.push(format!(
+                "no refinement converged at N = {nodes} (the optima of the grid before are artefacts of it): the starts were solved at N = {nodes}, and their optima refined from there"
+            ));
+            // Every branch was lost, the cheapest with them: said above.
+            lost = None;
+            let grid = Dmoc::new(sys, at(nodes)).map_err(OcpError::from)?;
+            let named = starts(&grid)?;
+            layout = grid.layout().clone();
+            drop(grid);
+            ms = multistart::solve(sys, &at(nodes), settings, &named)?;
+            if let Some(h) = hopping {
+                let rounds;
+                (ms, rounds) = basin_hopping::improve(sys, &at(nodes), settings, ms, h)?;
+                hop_rounds.extend(rounds);
+            }
+            levels.push(Level {
+                nodes,
+                refined: false,
+                runs: ms.runs.clone(),
+            });
+            kept = to_refine(&ms)
+                .into_iter()
+                .map(|(name, r)| (format!("{name} (N = {nodes})"), r))
+                .collect();
+        }
     }
+    warnings.extend(lost);
     if kept.is_empty() {
         // Nothing optimal to refine (on the coarse grid, or no refinement
         // on some grid converged): the starts on the problem's own grid.

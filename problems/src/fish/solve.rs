@@ -276,7 +276,8 @@ pub struct StrikeResult {
     /// Things a user should know (under-resolution, pitch bound).
     pub warnings: Vec<String>,
     /// The rounds of basin hopping after the multistart, if any (on the
-    /// coarse grid of a continuation, whose `starts` are its refinements).
+    /// coarse grid of a continuation, whose `starts` are its refinements,
+    /// and on a grid whose refinements all ended and whose starts were solved).
     pub hop_rounds: Vec<Round>,
     /// How many of `starts` are hops (`hop-R.J`): its last ones.
     pub hops: usize,

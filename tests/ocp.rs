@@ -697,7 +697,10 @@ fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_gues
     // The distinct optima, cheapest first, the best among them first; every
     // optimal start reached one of them, the earliest start stands for each.
     let distinct = a.distinct_optima(usize::MAX);
-    assert_eq!(distinct[0], a.best.unwrap());
+    assert!(multistart::same_optimum(
+        a.runs[distinct[0]].objective,
+        best.objective
+    ));
     let objective = |i: usize| a.runs[i].objective;
     assert!(
         distinct

@@ -39,31 +39,9 @@ pub const REFINE_ITERATIONS: usize = 50;
 /// (objectives apart by more than [`multistart::SAME_OPTIMUM`]), cheapest
 /// first, each with the name of the first run that reached it.
 pub fn best_distinct(ms: &Multistart) -> Vec<(String, OcpResult)> {
-    let mut optima: Vec<(usize, &OcpResult)> = ms
-        .results
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.as_ref().map(|r| (i, r)))
-        .filter(|(_, r)| r.status == Status::Optimal)
-        .collect();
-    optima.sort_by(|a, b| a.1.objective.total_cmp(&b.1.objective));
-    let mut distinct: Vec<(usize, &OcpResult)> = Vec::new();
-    for (i, r) in optima {
-        match distinct
-            .iter()
-            .position(|(_, d)| multistart::same_optimum(r.objective, d.objective))
-        {
-            // An optimum stands for the first run that reached it (a basin
-            // hop that only repeats it to round-off is not its origin).
-            Some(k) if i < distinct[k].0 => distinct[k] = (i, r),
-            Some(_) => {}
-            None if distinct.len() < REFINED_OPTIMA => distinct.push((i, r)),
-            None => {}
-        }
-    }
-    distinct
+    ms.distinct_optima(REFINED_OPTIMA)
         .into_iter()
-        .map(|(i, r)| (ms.runs[i].name.clone(), r.clone()))
+        .filter_map(|i| Some((ms.runs[i].name.clone(), ms.results[i].clone()?)))
         .collect()
 }
 

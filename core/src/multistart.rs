@@ -79,8 +79,8 @@ impl Multistart {
     }
 
     /// The indices of at most `k` distinct optima ([`same_optimum`]),
-    /// cheapest first, each the earliest start that reached it: the best
-    /// optimum first.
+    /// cheapest first, each the earliest start that reached it (a basin hop
+    /// that only repeats an optimum to round-off is not its origin).
     pub fn distinct_optima(&self, k: usize) -> Vec<usize> {
         let objective = |i: usize| self.results[i].as_ref().map_or(f64::NAN, |r| r.objective);
         let mut optimal: Vec<usize> = (0..self.results.len())
@@ -90,17 +90,18 @@ impl Multistart {
                     .is_some_and(|r| r.status == Status::Optimal)
             })
             .collect();
-        optimal.sort_by(|&a, &b| objective(a).total_cmp(&objective(b)).then(a.cmp(&b)));
+        // Stable: equal objectives keep the order of the starts.
+        optimal.sort_by(|&a, &b| objective(a).total_cmp(&objective(b)));
         let mut distinct: Vec<usize> = Vec::new();
         for i in optimal {
-            if distinct.len() == k {
-                break;
-            }
-            if !distinct
+            match distinct
                 .iter()
-                .any(|&d| same_optimum(objective(i), objective(d)))
+                .position(|&d| same_optimum(objective(i), objective(d)))
             {
-                distinct.push(i);
+                Some(p) if i < distinct[p] => distinct[p] = i,
+                Some(_) => {}
+                None if distinct.len() < k => distinct.push(i),
+                None => {}
             }
         }
         distinct

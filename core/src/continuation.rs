@@ -249,7 +249,8 @@ pub fn solve_with<E: From<OcpError>>(
             // Every branch ended here: the coarser grid's optima were its
             // artefacts. The starts on this grid (with the hopping), and the
             // continuation on from its optima: on an `eua` strike at N = 160
-            // 5 s where the starts on the problem's own grid took 45 s, the
+            // the starts and hops at N = 80 took 7 s where the starts on the
+            // problem's own grid took 45 s, and the refinement reached the
             // same optimum (BENCHMARKS.md, "Every variant against CasADi + IPOPT").
             warnings.push(format!(
                 "no refinement converged at N = {nodes} (the optima of the grid before are artefacts of it): the starts were solved at N = {nodes}, and their optima refined from there"

@@ -15,8 +15,10 @@
 //! The values are assembled straight into faer's order (the lower triangle of
 //! `P K Pᵀ`: the slot maps point there), so no factorization permutes or
 //! scatters them again (faer's per-factorization permutation took about a
-//! fifth of each factorization of the fish strike's `K`); the triangular
-//! solves are this crate's own ([`super::supernodal`]).
+//! fifth of each factorization of the fish strike's `K`); the numeric
+//! factorization and the triangular solves on faer's supernodal analysis
+//! are this crate's own ([`super::supernodal`]: faer's general kernels cost
+//! more than the arithmetic on supernodes of about 18 columns).
 //!
 //! The working set enters through the values only, so the pattern never
 //! changes: a variable held at a bound (or fixed) gets an identity row and
@@ -31,7 +33,7 @@
 //! rank-deficient constraints and switches on `δ_c`. What does not live here:
 //! the choice of working set and the QP fallback (see [`super::step`]).
 
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::amd;
@@ -44,7 +46,7 @@ use std::sync::Arc;
 
 use faer::{Conj, MatMut, Par, Side};
 
-use super::supernodal::SupernodalSolve;
+use super::supernodal::Supernodal;
 use crate::nlp::Structure;
 
 const NONE: usize = usize::MAX;
@@ -386,13 +388,14 @@ pub struct KktSymbolic {
     pattern: KktPattern,
     /// The elimination order: pivot `k` is row `fwd[k]` of `K`.
     fwd: Vec<usize>,
-    /// `P K Pᵀ` (lower CSC): the matrix faer factors.
+    /// `P K Pᵀ` (lower CSC): the matrix factored.
     permuted: PermutedPattern,
     symbolic: SymbolicCholesky<usize>,
     /// Where faer stores the pivot `D_kk` of every column in `l_values`.
     d_slots: Vec<usize>,
-    /// The supernodes' layout for the single-right-hand-side solve (None: simplicial).
-    supernodes: Option<SupernodalSolve>,
+    /// The supernodes' layout for our own numeric factorization and
+    /// single-right-hand-side solve (None: simplicial, faer's own).
+    supernodes: Option<Supernodal>,
 }
 
 /// A KKT matrix with its values, its symbolic analysis and its last factorization.
@@ -409,7 +412,8 @@ pub struct Kkt {
     scale: f64,
     /// `Σ_j J_ij²` of every constraint row `i` as assembled (a bound for the inertia count).
     row_square: Vec<f64>,
-    /// The values as factored (`base` with the regularization).
+    /// The values as faer factors them (`base` with the regularization;
+    /// a simplicial analysis only, empty otherwise).
     permuted_values: Vec<f64>,
     /// Scratch: `1 / (|K_jj| + τ)` of every variable, and a permuted right-hand side.
     inv_diag: Vec<f64>,
@@ -675,7 +679,9 @@ impl KktSymbolic {
         };
         let supernodes = match symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(_) => None,
-            SymbolicCholeskyRaw::Supernodal(sn) => Some(SupernodalSolve::new(sn)),
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                Some(Supernodal::new(sn, &permuted.col_ptr, &permuted.row_idx))
+            }
         };
         Ok(Arc::new(KktSymbolic {
             pattern,
@@ -702,10 +708,20 @@ impl Kkt {
     /// A KKT system on an existing symbolic analysis, with buffers of its own.
     pub fn from_symbolic(sym: Arc<KktSymbolic>) -> Self {
         let symbolic = &sym.symbolic;
-        let factor_mem = MemBuffer::new(
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
-        );
-        let solve_mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        // faer's scratch only where faer factors and solves (a simplicial analysis).
+        let (factor_mem, solve_mem) = if sym.supernodes.is_some() {
+            (
+                MemBuffer::new(StackReq::EMPTY),
+                MemBuffer::new(StackReq::EMPTY),
+            )
+        } else {
+            (
+                MemBuffer::new(
+                    symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+                ),
+                MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)),
+            )
+        };
         let (n, dim, nnz) = (sym.pattern.n, sym.pattern.dim(), sym.pattern.nnz());
         let len_val = symbolic.len_val();
         Kkt {
@@ -716,7 +732,11 @@ impl Kkt {
             unpinned: vec![0.0; nnz],
             scale: 1.0,
             row_square: vec![0.0; dim - n],
-            permuted_values: vec![0.0; nnz],
+            permuted_values: if sym.supernodes.is_some() {
+                Vec::new()
+            } else {
+                vec![0.0; nnz]
+            },
             l_values: vec![0.0; len_val],
             factor_mem,
             solve_mem,
@@ -843,25 +863,39 @@ impl Kkt {
         self.delta_w = delta_w;
         let p = &self.sym.pattern;
         let dim = p.dim();
-        self.permuted_values.copy_from_slice(&self.base);
-        for i in 0..dim {
-            let s = p.diag_slot[i];
-            self.permuted_values[s] = self.diagonal(i, s);
-        }
-        let a = SparseColMatRef::new(self.sym.permuted.symbolic(dim), &self.permuted_values);
+        let ok = if let Some(sn) = &self.sym.supernodes {
+            // Column `k` of `P K Pᵀ` is row `fwd[k]` of `K`.
+            let (base, roles, fwd) = (&self.base, &self.roles, &self.sym.fwd);
+            let diagonal = |k: usize| {
+                let i = fwd[k];
+                regularized(base[p.diag_slot[i]], roles[i], i < p.n, delta_w, delta_c)
+            };
+            sn.factor(base, diagonal, &mut self.l_values, &mut self.solve_tmp)
+                .is_ok()
+        } else {
+            self.permuted_values.copy_from_slice(&self.base);
+            for i in 0..dim {
+                let s = p.diag_slot[i];
+                self.permuted_values[s] = self.diagonal(i, s);
+            }
+            let a = SparseColMatRef::new(self.sym.permuted.symbolic(dim), &self.permuted_values);
+            self.sym
+                .symbolic
+                .factorize_numeric_ldlt(
+                    &mut self.l_values,
+                    a,
+                    Side::Lower,
+                    LdltRegularization::default(),
+                    Par::Seq,
+                    MemStack::new(&mut self.factor_mem),
+                    Default::default(),
+                )
+                .is_ok()
+        };
         // The scale of `K` without regularization: a large `δ_w` must not
         // make the (correctly signed, small) constraint pivots look singular.
         let scale = self.scale;
-        let result = self.sym.symbolic.factorize_numeric_ldlt(
-            &mut self.l_values,
-            a,
-            Side::Lower,
-            LdltRegularization::default(),
-            Par::Seq,
-            MemStack::new(&mut self.factor_mem),
-            Default::default(),
-        );
-        if result.is_err() {
+        if !ok {
             return Inertia {
                 positive: 0,
                 negative: 0,
@@ -1076,14 +1110,13 @@ impl Kkt {
 
     /// `K_ii` as factored: the assembled diagonal (slot `s`) with `δ_w` or `−δ_c`.
     fn diagonal(&self, i: usize, s: usize) -> f64 {
-        let v = self.base[s];
-        if self.roles[i] != RowRole::Active {
-            v
-        } else if i < self.sym.pattern.n {
-            v + self.delta_w
-        } else {
-            v - self.delta_c
-        }
+        regularized(
+            self.base[s],
+            self.roles[i],
+            i < self.sym.pattern.n,
+            self.delta_w,
+            self.delta_c,
+        )
     }
 
     /// `y = K x` with `δ_w` but without `δ_c`.
@@ -1115,6 +1148,18 @@ impl Kkt {
         for (r, &i) in self.rhs.iter().zip(&self.sym.fwd) {
             b[i] = *r;
         }
+    }
+}
+
+/// A diagonal entry `v` of `K` as factored: `v + δ_w` for an active
+/// variable, `v − δ_c` for an active constraint row, `v` if pinned.
+fn regularized(v: f64, role: RowRole, variable: bool, delta_w: f64, delta_c: f64) -> f64 {
+    if role != RowRole::Active {
+        v
+    } else if variable {
+        v + delta_w
+    } else {
+        v - delta_c
     }
 }
 

@@ -390,6 +390,8 @@ impl Solver {
             };
         }
         let mut polishing: Option<Converged> = None;
+        // The Hessian at `pt` is not evaluated yet (see [`LIKELY_LAST_ERROR`]).
+        let mut hessian_deferred = false;
         let (status, message) = loop {
             let meas = measure(&model, &pt, &lambda, &z);
             log.push(record(iteration, &pt, &meas, s_f, nu));
@@ -433,6 +435,15 @@ impl Solver {
                         settings.max_seconds, meas.error
                     ),
                 );
+            }
+            if hessian_deferred {
+                hessian_deferred = false;
+                if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
+                    break (
+                        Status::NumericalError,
+                        format!("derivatives failed at the new point: {e}"),
+                    );
+                }
             }
             let current = line_search::merit(&model, &pt, noise);
             let t_step = Instant::now();
@@ -586,11 +597,20 @@ impl Solver {
             for j in 0..n {
                 z[j] += alpha * (step.z[j] - z[j]);
             }
+            // A full Newton step from near the solution most likely lands
+            // on a converged point, where the Hessian would not be used.
+            hessian_deferred =
+                step.kind == StepKind::Kkt && alpha == 1.0 && meas.error <= LIKELY_LAST_ERROR;
             ws = step.working_set;
             pt.x = x_new;
             pt.f = f_new;
             pt.c = c_new;
-            if let Err(e) = model.eval_derivatives(&mut pt, &lambda) {
+            let evaluated = if hessian_deferred {
+                model.eval_first_derivatives(&mut pt)
+            } else {
+                model.eval_derivatives(&mut pt, &lambda)
+            };
+            if let Err(e) = evaluated {
                 break (
                     Status::NumericalError,
                     format!("derivatives failed at the new point: {e}"),
@@ -680,6 +700,14 @@ impl Solver {
 /// The most iterations a converged solve takes to bring its constraint
 /// violation below [`Settings::polish_tol`].
 pub const POLISH_ITERATIONS: usize = 2;
+
+/// The scaled KKT error below which a full Newton step is expected to end
+/// the solve: Newton's rate takes `E` to about `0.05 E²` on the fish strikes
+/// (2e-5 → 3e-11), under the tolerance `1e-8` from `1e-4`. The point it
+/// reaches gets its first derivatives only, enough to measure it; its
+/// Hessian follows if the solve goes on. A wrong guess costs a gradient
+/// evaluation; a right one saves the Hessian, a tenth of a short solve.
+const LIKELY_LAST_ERROR: f64 = 1e-4;
 
 /// The message of an optimal solve.
 const CONVERGED: &str = "the scaled KKT conditions hold";

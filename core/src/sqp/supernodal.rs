@@ -1,44 +1,261 @@
-//! The triangular solves with a supernodal `LDLᵀ` factor from faer, for one
-//! right-hand side.
+//! The numeric `LDLᵀ` factorization and the triangular solves on faer's
+//! supernodal symbolic analysis, for the SQP's small supernodes.
 //!
-//! faer's own solve handles any number of right-hand sides through general
-//! kernels; the SQP solves one at a time, on small supernodes, where the
-//! kernels' set-up costs more than the arithmetic. What lives here: the
-//! layout of the factor ([`SupernodalSolve`]) and `x ← (L D Lᵀ)⁻¹ x`. What
-//! does not: the factorization itself (faer's numeric `LDLᵀ`, driven by
-//! [`super::kkt`]).
+//! faer's numeric factorization and solve handle any matrix through general
+//! dense kernels; the fish strike's `K` at N = 40 has 41 supernodes of about
+//! 18 columns with 16 rows below them, where the kernels' set-up (dispatch,
+//! temporaries, index arrays built per update) costs more than the
+//! arithmetic. What lives here: the layout of the factor ([`Supernodal`]),
+//! the left-looking numeric factorization into faer's layout (the same
+//! unpivoted `LDLᵀ` as faer's, without its dynamic regularization) and
+//! `x ← (L D Lᵀ)⁻¹ x` for one right-hand side. What does not: the symbolic
+//! analysis (faer's, driven by [`super::kkt`]), regularization and inertia.
 
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
+
+/// A zero pivot met by [`Supernodal::factor`], at this column of the (permuted) matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ZeroPivot(pub usize);
+
+/// One descendant's update of a supernode: the rows `start..` of the
+/// descendant's below-diagonal pattern, of which the first `cols` fall in
+/// the supernode's columns; `rel[rel_ptr..]` gives every such row's row in
+/// the supernode's block.
+struct Update {
+    from: usize,
+    start: usize,
+    cols: usize,
+    rel_ptr: usize,
+}
 
 /// Where faer's supernodal `LDLᵀ` keeps each supernode: columns
 /// `begin[s]..begin[s + 1]`, a dense column-major block at
 /// `l_values[val_ptr[s]..]` of `ncols + below` rows (unit-lower `L` with `D`
 /// on its diagonal), the rows below the diagonal block in
-/// `rows[row_ptr[s]..row_ptr[s + 1]]`.
-pub struct SupernodalSolve {
+/// `rows[row_ptr[s]..row_ptr[s + 1]]`; and, for the factorization, where
+/// every entry of `A` goes and which descendants update each supernode.
+pub struct Supernodal {
     begin: Vec<usize>,
     val_ptr: Vec<usize>,
     row_ptr: Vec<usize>,
     rows: Vec<usize>,
+    /// `a_slot[e]`: the position in `l_values` of entry `e` of `A`'s lower CSC.
+    a_slot: Vec<usize>,
+    /// The entries of `A` in the columns of supernode `s`: `a_ptr[s]..a_ptr[s + 1]`.
+    a_ptr: Vec<usize>,
+    /// The updates of supernode `s`: `updates[update_ptr[s]..update_ptr[s + 1]]`.
+    update_ptr: Vec<usize>,
+    updates: Vec<Update>,
+    rel: Vec<usize>,
 }
 
-impl SupernodalSolve {
-    /// The layout of a supernodal symbolic factorization.
-    pub fn new(sn: &SymbolicSupernodalCholesky<usize>) -> Self {
+impl Supernodal {
+    /// The layout of a supernodal symbolic factorization of the matrix whose
+    /// lower triangle has the CSC pattern `(a_col_ptr, a_row_idx)` (rows
+    /// sorted or not, the diagonal present).
+    pub fn new(
+        sn: &SymbolicSupernodalCholesky<usize>,
+        a_col_ptr: &[usize],
+        a_row_idx: &[usize],
+    ) -> Self {
         let ns = sn.n_supernodes();
+        let dim = sn.nrows();
         let mut begin = sn.supernode_begin().to_vec();
-        begin.push(sn.nrows());
+        begin.push(dim);
         let mut row_ptr = vec![0];
         let mut rows = Vec::new();
         for s in 0..ns {
             rows.extend_from_slice(sn.supernode(s).pattern());
             row_ptr.push(rows.len());
         }
-        SupernodalSolve {
+        let val_ptr = sn.col_ptr_for_val().to_vec();
+        let mut super_of = vec![0usize; dim];
+        for s in 0..ns {
+            super_of[begin[s]..begin[s + 1]].fill(s);
+        }
+        // Row `r`'s row in the block of supernode `s`, through a map of the
+        // rows below `s` (filled for one supernode at a time).
+        let mut local = vec![usize::MAX; dim];
+        let fill_local = |local: &mut Vec<usize>, s: usize| {
+            let nc = begin[s + 1] - begin[s];
+            for (i, &r) in rows[row_ptr[s]..row_ptr[s + 1]].iter().enumerate() {
+                local[r] = nc + i;
+            }
+        };
+        let local_row = |local: &[usize], s: usize, r: usize| {
+            if r < begin[s + 1] {
+                r - begin[s]
+            } else {
+                local[r]
+            }
+        };
+        // The descendants of every supernode: the groups of each
+        // supernode's below rows that fall in one later supernode's columns.
+        let mut pending: Vec<Vec<(usize, usize, usize)>> = vec![Vec::new(); ns];
+        for d in 0..ns {
+            let below = &rows[row_ptr[d]..row_ptr[d + 1]];
+            let mut i = 0;
+            while i < below.len() {
+                let s = super_of[below[i]];
+                let mut j = i;
+                while j < below.len() && below[j] < begin[s + 1] {
+                    j += 1;
+                }
+                pending[s].push((d, i, j - i));
+                i = j;
+            }
+        }
+        let mut a_slot = vec![0usize; a_row_idx.len()];
+        let mut update_ptr = vec![0];
+        let mut updates = Vec::new();
+        let mut rel = Vec::new();
+        for s in 0..ns {
+            fill_local(&mut local, s);
+            let ld = begin[s + 1] - begin[s] + (row_ptr[s + 1] - row_ptr[s]);
+            for j in begin[s]..begin[s + 1] {
+                for e in a_col_ptr[j]..a_col_ptr[j + 1] {
+                    let r = a_row_idx[e];
+                    debug_assert!(r >= j, "the lower triangle");
+                    a_slot[e] = val_ptr[s] + (j - begin[s]) * ld + local_row(&local, s, r);
+                }
+            }
+            for &(from, start, cols) in &pending[s] {
+                let rel_ptr = rel.len();
+                for &r in &rows[row_ptr[from] + start..row_ptr[from + 1]] {
+                    rel.push(local_row(&local, s, r));
+                }
+                updates.push(Update {
+                    from,
+                    start,
+                    cols,
+                    rel_ptr,
+                });
+            }
+            update_ptr.push(updates.len());
+            for &r in &rows[row_ptr[s]..row_ptr[s + 1]] {
+                local[r] = usize::MAX;
+            }
+        }
+        let a_ptr = begin.iter().map(|&c| a_col_ptr[c]).collect();
+        Supernodal {
+            a_ptr,
             begin,
-            val_ptr: sn.col_ptr_for_val().to_vec(),
+            val_ptr,
             row_ptr,
             rows,
+            a_slot,
+            update_ptr,
+            updates,
+            rel,
+        }
+    }
+
+    /// Factors `A = L D Lᵀ` without pivoting into `l` (faer's `L_values`
+    /// layout), from the values of `A`'s lower triangle in the CSC order
+    /// given to [`Supernodal::new`], with `diagonal(k)` in place of the
+    /// stored diagonal of column `k`. `tmp` is scratch. A pivot that is
+    /// exactly zero stops the factorization; tiny or non-finite ones are
+    /// left for the caller's inertia count.
+    pub fn factor(
+        &self,
+        a: &[f64],
+        a_diag: impl Fn(usize) -> f64,
+        l: &mut [f64],
+        tmp: &mut Vec<f64>,
+    ) -> Result<(), ZeroPivot> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has the features `factor_fma` is compiled for.
+            return unsafe { self.factor_fma(a, a_diag, l, tmp) };
+        }
+        self.factor_with::<false>(a, a_diag, l, tmp)
+    }
+
+    /// [`Supernodal::factor`] compiled for AVX2 with fused multiply-adds:
+    /// the dense updates are four-wide, a third of the instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn factor_fma(
+        &self,
+        a: &[f64],
+        a_diag: impl Fn(usize) -> f64,
+        l: &mut [f64],
+        tmp: &mut Vec<f64>,
+    ) -> Result<(), ZeroPivot> {
+        self.factor_with::<true>(a, a_diag, l, tmp)
+    }
+
+    /// The factorization, with `y + a x` fused (`FMA`) or not.
+    #[inline(always)]
+    fn factor_with<const FMA: bool>(
+        &self,
+        a: &[f64],
+        a_diag: impl Fn(usize) -> f64,
+        l: &mut [f64],
+        tmp: &mut Vec<f64>,
+    ) -> Result<(), ZeroPivot> {
+        let ns = self.begin.len() - 1;
+        for s in 0..ns {
+            let nc = self.begin[s + 1] - self.begin[s];
+            let ld = nc + (self.row_ptr[s + 1] - self.row_ptr[s]);
+            let base = self.val_ptr[s];
+            // The block: `A`'s entries and zero fill, then the regularized diagonal.
+            l[base..base + nc * ld].fill(0.0);
+            let entries = self.a_ptr[s]..self.a_ptr[s + 1];
+            for (&slot, &v) in self.a_slot[entries.clone()].iter().zip(&a[entries]) {
+                l[slot] = v;
+            }
+            for j in 0..nc {
+                l[base + j * ld + j] = a_diag(self.begin[s] + j);
+            }
+            // Left-looking: the updates of every descendant first.
+            for u in &self.updates[self.update_ptr[s]..self.update_ptr[s + 1]] {
+                self.apply_update::<FMA>(u, s, l, tmp);
+            }
+            // Then the dense panel.
+            let panel = &mut l[base..base + nc * ld];
+            factor_panel::<FMA>(panel, nc, ld, tmp).map_err(|j| ZeroPivot(self.begin[s] + j))?;
+        }
+        Ok(())
+    }
+
+    /// `A_s ← A_s − L_d D_d L_dᵀ` over the rows and columns of `s` that
+    /// descendant `d = u.from` reaches (lower triangle only): for every
+    /// column `c` of `s` it reaches, `t = L_d[rows ≥ c, :] (D_d L_d[c, :]ᵀ)`
+    /// ([`gemv`]), subtracted at the rows' places in `s`.
+    #[inline(always)]
+    fn apply_update<const FMA: bool>(
+        &self,
+        u: &Update,
+        s: usize,
+        l: &mut [f64],
+        tmp: &mut Vec<f64>,
+    ) {
+        let d = u.from;
+        let dnc = self.begin[d + 1] - self.begin[d];
+        let dld = dnc + (self.row_ptr[d + 1] - self.row_ptr[d]);
+        let len = dld - dnc - u.start;
+        let rel = &self.rel[u.rel_ptr..u.rel_ptr + len];
+        let sld = self.begin[s + 1] - self.begin[s] + (self.row_ptr[s + 1] - self.row_ptr[s]);
+        let (dbase, sbase) = (self.val_ptr[d], self.val_ptr[s]);
+        // Rows `dnc + start..` of the descendant's block.
+        let top = dnc + u.start;
+        tmp.clear();
+        tmp.resize(dnc + len, 0.0);
+        let (w, t) = tmp.split_at_mut(dnc);
+        let (head, rest) = l.split_at_mut(sbase);
+        let block = &head[dbase..dbase + dnc * dld];
+        for jj in 0..u.cols {
+            for (k, wk) in w.iter_mut().enumerate() {
+                *wk = block[k * dld + top + jj] * block[k * dld + k];
+            }
+            let t = &mut t[..len - jj];
+            gemv::<FMA>(t, block, dld, top + jj, w);
+            let target = &mut rest[rel[jj] * sld..(rel[jj] + 1) * sld];
+            for (t, &r) in t.iter().zip(&rel[jj..]) {
+                target[r] -= t;
+            }
         }
     }
 
@@ -104,6 +321,89 @@ impl SupernodalSolve {
     }
 }
 
+/// The dense `LDLᵀ` of one supernode's block (`ld` rows, `nc` columns,
+/// column-major, every descendant's update applied): `L` below the
+/// diagonal (unit diagonal implied), `D` on it, column by column
+/// (left-looking). `tmp` is scratch. `Err(j)`: pivot `j` is zero.
+#[inline(always)]
+fn factor_panel<const FMA: bool>(
+    p: &mut [f64],
+    nc: usize,
+    ld: usize,
+    tmp: &mut Vec<f64>,
+) -> Result<(), usize> {
+    tmp.clear();
+    tmp.resize(nc + ld, 0.0);
+    let (w, t) = tmp.split_at_mut(nc);
+    for j in 0..nc {
+        let (done, rest) = p.split_at_mut(j * ld);
+        let col = &mut rest[j..ld];
+        if j > 0 {
+            // col −= L[j.., :j] (D L[j, :j]ᵀ)
+            let w = &mut w[..j];
+            for (k, wk) in w.iter_mut().enumerate() {
+                *wk = done[k * ld + j] * done[k * ld + k];
+            }
+            let t = &mut t[..ld - j];
+            gemv::<FMA>(t, done, ld, j, w);
+            for (x, t) in col.iter_mut().zip(t.iter()) {
+                *x -= t;
+            }
+        }
+        let d = col[0];
+        if d == 0.0 {
+            return Err(j);
+        }
+        let inv = d.recip();
+        for x in &mut col[1..] {
+            *x *= inv;
+        }
+    }
+    Ok(())
+}
+
+/// `t = A w` for the rows `row0..row0 + t.len()` of the column-major `A`
+/// (leading dimension `ld`) and its first `w.len()` columns: eight rows at
+/// a time in registers, fused multiply-adds where the CPU has them.
+#[inline(always)]
+fn gemv<const FMA: bool>(t: &mut [f64], a: &[f64], ld: usize, row0: usize, w: &[f64]) {
+    #[inline(always)]
+    fn madd<const FMA: bool>(acc: f64, x: f64, y: f64) -> f64 {
+        if FMA { x.mul_add(y, acc) } else { acc + x * y }
+    }
+    let rows = t.len();
+    let mut i = 0;
+    while i + 8 <= rows {
+        let mut acc = [0.0f64; 8];
+        for (k, &wk) in w.iter().enumerate() {
+            let c = &a[k * ld + row0 + i..k * ld + row0 + i + 8];
+            for r in 0..8 {
+                acc[r] = madd::<FMA>(acc[r], wk, c[r]);
+            }
+        }
+        t[i..i + 8].copy_from_slice(&acc);
+        i += 8;
+    }
+    if i + 4 <= rows {
+        let mut acc = [0.0f64; 4];
+        for (k, &wk) in w.iter().enumerate() {
+            let c = &a[k * ld + row0 + i..k * ld + row0 + i + 4];
+            for r in 0..4 {
+                acc[r] = madd::<FMA>(acc[r], wk, c[r]);
+            }
+        }
+        t[i..i + 4].copy_from_slice(&acc);
+        i += 4;
+    }
+    for (r, ti) in t.iter_mut().enumerate().skip(i) {
+        let mut acc = 0.0;
+        for (k, &wk) in w.iter().enumerate() {
+            acc = madd::<FMA>(acc, wk, a[k * ld + row0 + r]);
+        }
+        *ti = acc;
+    }
+}
+
 /// `Σ a_i b_i` over the shorter of the two, in four interleaved partial sums
 /// (a single running sum is one dependent addition per entry, which the
 /// compiler may not reorder).
@@ -165,10 +465,18 @@ mod tests {
         (ptr, idx, val, full)
     }
 
-    #[test]
-    fn the_single_right_hand_side_solve_agrees_with_faer_and_solves_the_system() {
-        let n = 40;
-        let (ptr, idx, val, full) = banded(n);
+    /// faer's supernodal analysis of the pattern of `full` and its numeric
+    /// `LDLᵀ` (lower CSC `ptr`, `idx`, `val`): the reference factor.
+    fn faer_factor(
+        full: &[Vec<f64>],
+        ptr: &[usize],
+        idx: &[usize],
+        val: &[f64],
+    ) -> (
+        faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+        Vec<f64>,
+    ) {
+        let n = full.len();
         // The symbolic analysis reads the upper triangle (as in `kkt`), the
         // numeric factorization the lower one.
         let (mut uptr, mut uidx) = (vec![0], Vec::new());
@@ -186,21 +494,16 @@ mod tests {
             },
         )
         .expect("symbolic");
-        let SymbolicCholeskyRaw::Supernodal(sn) = sym.raw() else {
-            panic!("forced supernodal, got simplicial");
-        };
-        assert!(
-            sn.n_supernodes() > 2,
-            "a test of one supernode proves little"
-        );
         let mut l = vec![0.0; sym.len_val()];
         let mut mem =
             MemBuffer::new(sym.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()));
         let a = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(n, n, &ptr, None, &idx),
-            &val,
+            SymbolicSparseColMatRef::new_checked(n, n, ptr, None, idx),
+            val,
         );
-        sym.factorize_numeric_ldlt(
+        // A zero pivot leaves faer's factor unfinished; the callers that
+        // expect one do not read it.
+        let _ = sym.factorize_numeric_ldlt(
             &mut l,
             a,
             Side::Lower,
@@ -208,11 +511,130 @@ mod tests {
             Par::Seq,
             MemStack::new(&mut mem),
             Default::default(),
-        )
-        .expect("numeric");
+        );
+        (sym, l)
+    }
+
+    fn supernodes(
+        sym: &faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    ) -> &SymbolicSupernodalCholesky<usize> {
+        let SymbolicCholeskyRaw::Supernodal(sn) = sym.raw() else {
+            panic!("forced supernodal, got simplicial");
+        };
+        sn
+    }
+
+    /// The diagonal of the lower CSC `(ptr, idx, val)`, column by column.
+    fn diagonal_of(ptr: &[usize], idx: &[usize], val: &[f64]) -> Vec<f64> {
+        (0..ptr.len() - 1)
+            .map(|c| {
+                (ptr[c]..ptr[c + 1])
+                    .find(|&e| idx[e] == c)
+                    .map_or(0.0, |e| val[e])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_numeric_factorization_agrees_with_faers_entry_by_entry_plain_and_fused() {
+        let n = 40;
+        let (ptr, idx, val, full) = banded(n);
+        let (sym, theirs) = faer_factor(&full, &ptr, &idx, &val);
+        let sn = supernodes(&sym);
+        assert!(
+            sn.n_supernodes() > 2,
+            "a test of one supernode proves little"
+        );
+        let layout = Supernodal::new(sn, &ptr, &idx);
+        assert!(
+            !layout.updates.is_empty(),
+            "no supernode updates another: the left-looking updates go untested"
+        );
+        let diag = diagonal_of(&ptr, &idx, &val);
+        let mut ours = vec![f64::NAN; theirs.len()];
+        layout
+            .factor(&val, |k| diag[k], &mut ours, &mut Vec::new())
+            .expect("no zero pivot");
+        let mut plain = vec![f64::NAN; theirs.len()];
+        layout
+            .factor_with::<false>(&val, |k| diag[k], &mut plain, &mut Vec::new())
+            .expect("no zero pivot");
+        let scale = theirs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, ((a, b), c)) in ours.iter().zip(&theirs).zip(&plain).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-13 * scale,
+                "L_values[{i}]: {a} vs faer's {b}"
+            );
+            assert!(
+                (c - b).abs() <= 1e-13 * scale,
+                "L_values[{i}] plain: {c} vs faer's {b}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_diagonal_given_replaces_the_stored_one() {
+        // A shifted diagonal factors as the matrix with that diagonal stored.
+        let n = 30;
+        let (ptr, idx, mut val, mut full) = banded(n);
+        let diag = diagonal_of(&ptr, &idx, &val);
+        let shift = |k: usize| diag[k] + if diag[k] > 0.0 { 0.5 } else { -0.25 };
+        let (sym, _) = faer_factor(&full, &ptr, &idx, &val);
+        let layout = Supernodal::new(supernodes(&sym), &ptr, &idx);
+        let mut ours = vec![0.0; sym.len_val()];
+        layout
+            .factor(&val, shift, &mut ours, &mut Vec::new())
+            .expect("no zero pivot");
+        for c in 0..n {
+            let e = (ptr[c]..ptr[c + 1])
+                .find(|&e| idx[e] == c)
+                .expect("diagonal");
+            val[e] = shift(c);
+            full[c][c] = shift(c);
+        }
+        let (_, theirs) = faer_factor(&full, &ptr, &idx, &val);
+        let scale = theirs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in ours.iter().zip(&theirs) {
+            assert!((a - b).abs() <= 1e-13 * scale, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn an_exactly_zero_pivot_is_reported_at_its_column() {
+        // [[1, 1, 0], [1, 1, 1], [0, 1, 2]]: D = (1, 0, …) — pivot 1 is zero.
+        let full = vec![
+            vec![1.0, 1.0, 0.0],
+            vec![1.0, 1.0, 1.0],
+            vec![0.0, 1.0, 2.0],
+        ];
+        let (ptr, idx, val) = (
+            vec![0, 2, 4, 5],
+            vec![0, 1, 1, 2, 2],
+            vec![1.0, 1.0, 1.0, 1.0, 2.0],
+        );
+        let (sym, _) = faer_factor(&full, &ptr, &idx, &val);
+        let layout = Supernodal::new(supernodes(&sym), &ptr, &idx);
+        let diag = diagonal_of(&ptr, &idx, &val);
+        let mut l = vec![0.0; sym.len_val()];
+        assert_eq!(
+            layout.factor(&val, |k| diag[k], &mut l, &mut Vec::new()),
+            Err(ZeroPivot(1))
+        );
+    }
+
+    #[test]
+    fn the_single_right_hand_side_solve_agrees_with_faer_and_solves_the_system() {
+        let n = 40;
+        let (ptr, idx, val, full) = banded(n);
+        let (sym, l) = faer_factor(&full, &ptr, &idx, &val);
+        let sn = supernodes(&sym);
+        assert!(
+            sn.n_supernodes() > 2,
+            "a test of one supernode proves little"
+        );
         let b: Vec<f64> = (0..n).map(|i| ((i * 5) % 7) as f64 - 3.0).collect();
         let mut ours = b.clone();
-        SupernodalSolve::new(sn).solve(&l, &mut ours, &mut Vec::new());
+        Supernodal::new(sn, &ptr, &idx).solve(&l, &mut ours, &mut Vec::new());
         let mut theirs = b.clone();
         let mut smem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
         LdltRef::<usize, f64>::new(&sym, &l).solve_in_place_with_conj(

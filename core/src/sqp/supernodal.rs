@@ -152,7 +152,7 @@ impl Supernodal {
 
     /// Factors `A = L D Lᵀ` without pivoting into `l` (faer's `L_values`
     /// layout), from the values of `A`'s lower triangle in the CSC order
-    /// given to [`Supernodal::new`], with `diagonal(k)` in place of the
+    /// given to [`Supernodal::new`], with `a_diag(k)` in place of the
     /// stored diagonal of column `k`. `tmp` is scratch. A pivot that is
     /// exactly zero stops the factorization; tiny or non-finite ones are
     /// left for the caller's inertia count.
@@ -173,7 +173,7 @@ impl Supernodal {
     }
 
     /// [`Supernodal::factor`] compiled for AVX2 with fused multiply-adds:
-    /// the dense updates are four-wide, a third of the instructions.
+    /// the sums of [`gemv`] four doubles wide, each multiply-add one instruction.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn factor_fma(
@@ -186,7 +186,7 @@ impl Supernodal {
         self.factor_with::<true>(a, a_diag, l, tmp)
     }
 
-    /// The factorization, with `y + a x` fused (`FMA`) or not.
+    /// The factorization, its multiply-adds fused (`FMA`) or not.
     #[inline(always)]
     fn factor_with<const FMA: bool>(
         &self,
@@ -364,44 +364,45 @@ fn factor_panel<const FMA: bool>(
 
 /// `t = A w` for the rows `row0..row0 + t.len()` of the column-major `A`
 /// (leading dimension `ld`) and its first `w.len()` columns: eight rows at
-/// a time in registers, fused multiply-adds where the CPU has them.
+/// a time in registers, then four, then one.
 #[inline(always)]
 fn gemv<const FMA: bool>(t: &mut [f64], a: &[f64], ld: usize, row0: usize, w: &[f64]) {
-    #[inline(always)]
-    fn madd<const FMA: bool>(acc: f64, x: f64, y: f64) -> f64 {
-        if FMA { x.mul_add(y, acc) } else { acc + x * y }
-    }
     let rows = t.len();
     let mut i = 0;
     while i + 8 <= rows {
-        let mut acc = [0.0f64; 8];
-        for (k, &wk) in w.iter().enumerate() {
-            let c = &a[k * ld + row0 + i..k * ld + row0 + i + 8];
-            for r in 0..8 {
-                acc[r] = madd::<FMA>(acc[r], wk, c[r]);
-            }
-        }
-        t[i..i + 8].copy_from_slice(&acc);
+        strip::<FMA, 8>(&mut t[i..], a, ld, row0 + i, w);
         i += 8;
     }
     if i + 4 <= rows {
-        let mut acc = [0.0f64; 4];
-        for (k, &wk) in w.iter().enumerate() {
-            let c = &a[k * ld + row0 + i..k * ld + row0 + i + 4];
-            for r in 0..4 {
-                acc[r] = madd::<FMA>(acc[r], wk, c[r]);
-            }
-        }
-        t[i..i + 4].copy_from_slice(&acc);
+        strip::<FMA, 4>(&mut t[i..], a, ld, row0 + i, w);
         i += 4;
     }
-    for (r, ti) in t.iter_mut().enumerate().skip(i) {
-        let mut acc = 0.0;
-        for (k, &wk) in w.iter().enumerate() {
-            acc = madd::<FMA>(acc, wk, a[k * ld + row0 + r]);
-        }
-        *ti = acc;
+    for r in i..rows {
+        strip::<FMA, 1>(&mut t[r..], a, ld, row0 + r, w);
     }
+}
+
+/// `t[..R] = A[row..row + R, :w.len()] w`, the `R` sums in registers.
+#[inline(always)]
+fn strip<const FMA: bool, const R: usize>(
+    t: &mut [f64],
+    a: &[f64],
+    ld: usize,
+    row: usize,
+    w: &[f64],
+) {
+    let mut acc = [0.0f64; R];
+    for (k, &wk) in w.iter().enumerate() {
+        let c = &a[k * ld + row..k * ld + row + R];
+        for r in 0..R {
+            acc[r] = if FMA {
+                wk.mul_add(c[r], acc[r])
+            } else {
+                acc[r] + wk * c[r]
+            };
+        }
+    }
+    t[..R].copy_from_slice(&acc);
 }
 
 /// `Σ a_i b_i` over the shorter of the two, in four interleaved partial sums
@@ -535,17 +536,44 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn the_numeric_factorization_agrees_with_faers_entry_by_entry_plain_and_fused() {
-        let n = 40;
+    /// The banded test matrix of order `n` and faer's factor of it.
+    struct Reference {
+        ptr: Vec<usize>,
+        idx: Vec<usize>,
+        val: Vec<f64>,
+        full: Vec<Vec<f64>>,
+        sym: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+        l: Vec<f64>,
+    }
+
+    fn banded_reference(n: usize) -> Reference {
         let (ptr, idx, val, full) = banded(n);
-        let (sym, theirs) = faer_factor(&full, &ptr, &idx, &val);
-        let sn = supernodes(&sym);
+        let (sym, l) = faer_factor(&full, &ptr, &idx, &val);
         assert!(
-            sn.n_supernodes() > 2,
+            supernodes(&sym).n_supernodes() > 2,
             "a test of one supernode proves little"
         );
-        let layout = Supernodal::new(sn, &ptr, &idx);
+        Reference {
+            ptr,
+            idx,
+            val,
+            full,
+            sym,
+            l,
+        }
+    }
+
+    #[test]
+    fn the_numeric_factorization_agrees_with_faers_entry_by_entry_plain_and_fused() {
+        let Reference {
+            ptr,
+            idx,
+            val,
+            sym,
+            l: theirs,
+            ..
+        } = banded_reference(40);
+        let layout = Supernodal::new(supernodes(&sym), &ptr, &idx);
         assert!(
             !layout.updates.is_empty(),
             "no supernode updates another: the left-looking updates go untested"
@@ -625,13 +653,15 @@ mod tests {
     #[test]
     fn the_single_right_hand_side_solve_agrees_with_faer_and_solves_the_system() {
         let n = 40;
-        let (ptr, idx, val, full) = banded(n);
-        let (sym, l) = faer_factor(&full, &ptr, &idx, &val);
+        let Reference {
+            ptr,
+            idx,
+            full,
+            sym,
+            l,
+            ..
+        } = banded_reference(n);
         let sn = supernodes(&sym);
-        assert!(
-            sn.n_supernodes() > 2,
-            "a test of one supernode proves little"
-        );
         let b: Vec<f64> = (0..n).map(|i| ((i * 5) % 7) as f64 - 3.0).collect();
         let mut ours = b.clone();
         Supernodal::new(sn, &ptr, &idx).solve(&l, &mut ours, &mut Vec::new());

@@ -33,18 +33,16 @@
 //! rank-deficient constraints and switches on `δ_c`. What does not live here:
 //! the choice of working set and the QP fallback (see [`super::step`]).
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use std::sync::Arc;
 
-use faer::{Conj, MatMut, Par, Side};
+use faer::Side;
 
 use super::supernodal::Supernodal;
 use crate::nlp::Structure;
@@ -246,7 +244,7 @@ impl KktPattern {
 
     /// Points every slot map (Hessian, Jacobian, diagonal, touching) at
     /// `slot[s]` instead of slot `s`: the values are then stored in another
-    /// order (the permuted lower triangle that faer factors); `col_ptr` and
+    /// order (the permuted lower triangle that is factored); `col_ptr` and
     /// `row_idx` still describe `K`, entry `e` stored at `slot[e]`.
     fn relabel(&mut self, slot: &[usize]) {
         for s in &mut self.hess_slot {
@@ -390,12 +388,11 @@ pub struct KktSymbolic {
     fwd: Vec<usize>,
     /// `P K Pᵀ` (lower CSC): the matrix factored.
     permuted: PermutedPattern,
-    symbolic: SymbolicCholesky<usize>,
-    /// Where faer stores the pivot `D_kk` of every column in `l_values`.
+    /// Where the factor keeps the pivot `D_kk` of every column in `l_values`.
     d_slots: Vec<usize>,
-    /// The supernodes' layout for our own numeric factorization and
-    /// single-right-hand-side solve (None: simplicial, faer's own).
-    supernodes: Option<Supernodal>,
+    /// faer's supernodal analysis as this crate's numeric factorization and
+    /// single-right-hand-side solve use it.
+    supernodes: Supernodal,
 }
 
 /// A KKT matrix with its values, its symbolic analysis and its last factorization.
@@ -412,17 +409,12 @@ pub struct Kkt {
     scale: f64,
     /// `Σ_j J_ij²` of every constraint row `i` as assembled (a bound for the inertia count).
     row_square: Vec<f64>,
-    /// The values as faer factors them (`base` with the regularization;
-    /// a simplicial analysis only, empty otherwise).
-    permuted_values: Vec<f64>,
     /// Scratch: `1 / (|K_jj| + τ)` of every variable, and a permuted right-hand side.
     inv_diag: Vec<f64>,
     rhs: Vec<f64>,
     /// Scratch of the supernodal solve.
     solve_tmp: Vec<f64>,
     l_values: Vec<f64>,
-    factor_mem: MemBuffer,
-    solve_mem: MemBuffer,
     roles: Vec<RowRole>,
     factored: bool,
     last_delta_w: f64,
@@ -598,10 +590,6 @@ impl PermutedPattern {
         }
     }
 
-    fn symbolic(&self, dim: usize) -> SymbolicSparseColMatRef<'_, usize> {
-        SymbolicSparseColMatRef::new_checked(dim, dim, &self.col_ptr, None, &self.row_idx)
-    }
-
     /// The upper triangle (the transpose), as `(col_ptr, row_idx)`, rows sorted.
     fn upper(&self) -> (Vec<usize>, Vec<usize>) {
         let dim = self.col_ptr.len() - 1;
@@ -660,34 +648,28 @@ impl KktSymbolic {
             },
         )
         .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
-        let d_slots = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr()[..dim].to_vec(),
-            SymbolicCholeskyRaw::Supernodal(sn) => {
-                let mut slots = Vec::with_capacity(dim);
-                for s in 0..sn.n_supernodes() {
-                    let (b, e) = (sn.supernode_begin()[s], sn.supernode_end()[s]);
-                    let ncols = e - b;
-                    let rows =
-                        ncols + (sn.col_ptr_for_row_idx()[s + 1] - sn.col_ptr_for_row_idx()[s]);
-                    let base = sn.col_ptr_for_val()[s];
-                    for j in 0..ncols {
-                        slots.push(base + j * rows + j);
-                    }
-                }
-                slots
-            }
+        // `FORCE_SUPERNODAL` always gives a supernodal analysis (faer picks
+        // simplicial only below the threshold of its flop ratio, here 0).
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            return Err(KktError::Symbolic(
+                "faer returned a simplicial analysis where a supernodal one was forced".into(),
+            ));
         };
-        let supernodes = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(_) => None,
-            SymbolicCholeskyRaw::Supernodal(sn) => {
-                Some(Supernodal::new(sn, &permuted.col_ptr, &permuted.row_idx))
+        let mut d_slots = Vec::with_capacity(dim);
+        for s in 0..sn.n_supernodes() {
+            let (b, e) = (sn.supernode_begin()[s], sn.supernode_end()[s]);
+            let ncols = e - b;
+            let rows = ncols + (sn.col_ptr_for_row_idx()[s + 1] - sn.col_ptr_for_row_idx()[s]);
+            let base = sn.col_ptr_for_val()[s];
+            for j in 0..ncols {
+                d_slots.push(base + j * rows + j);
             }
-        };
+        }
+        let supernodes = Supernodal::new(sn, &permuted.col_ptr, &permuted.row_idx);
         Ok(Arc::new(KktSymbolic {
             pattern,
             fwd,
             permuted,
-            symbolic,
             d_slots,
             supernodes,
         }))
@@ -707,23 +689,8 @@ impl Kkt {
 
     /// A KKT system on an existing symbolic analysis, with buffers of its own.
     pub fn from_symbolic(sym: Arc<KktSymbolic>) -> Self {
-        let symbolic = &sym.symbolic;
-        // faer's scratch only where faer factors and solves (a simplicial analysis).
-        let (factor_mem, solve_mem) = if sym.supernodes.is_some() {
-            (
-                MemBuffer::new(StackReq::EMPTY),
-                MemBuffer::new(StackReq::EMPTY),
-            )
-        } else {
-            (
-                MemBuffer::new(
-                    symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
-                ),
-                MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)),
-            )
-        };
         let (n, dim, nnz) = (sym.pattern.n, sym.pattern.dim(), sym.pattern.nnz());
-        let len_val = symbolic.len_val();
+        let len_val = sym.supernodes.len_val();
         Kkt {
             inv_diag: vec![0.0; n],
             rhs: vec![0.0; dim],
@@ -732,14 +699,7 @@ impl Kkt {
             unpinned: vec![0.0; nnz],
             scale: 1.0,
             row_square: vec![0.0; dim - n],
-            permuted_values: if sym.supernodes.is_some() {
-                Vec::new()
-            } else {
-                vec![0.0; nnz]
-            },
             l_values: vec![0.0; len_val],
-            factor_mem,
-            solve_mem,
             roles: vec![RowRole::Active; dim],
             factored: false,
             last_delta_w: 0.0,
@@ -863,35 +823,17 @@ impl Kkt {
         self.delta_w = delta_w;
         let p = &self.sym.pattern;
         let dim = p.dim();
-        let ok = if let Some(sn) = &self.sym.supernodes {
-            // Column `k` of `P K Pᵀ` is row `fwd[k]` of `K`.
-            let (base, roles, fwd) = (&self.base, &self.roles, &self.sym.fwd);
-            let diagonal = |k: usize| {
-                let i = fwd[k];
-                regularized(base[p.diag_slot[i]], roles[i], i < p.n, delta_w, delta_c)
-            };
-            sn.factor(base, diagonal, &mut self.l_values, &mut self.solve_tmp)
-                .is_ok()
-        } else {
-            self.permuted_values.copy_from_slice(&self.base);
-            for i in 0..dim {
-                let s = p.diag_slot[i];
-                self.permuted_values[s] = self.diagonal(i, s);
-            }
-            let a = SparseColMatRef::new(self.sym.permuted.symbolic(dim), &self.permuted_values);
-            self.sym
-                .symbolic
-                .factorize_numeric_ldlt(
-                    &mut self.l_values,
-                    a,
-                    Side::Lower,
-                    LdltRegularization::default(),
-                    Par::Seq,
-                    MemStack::new(&mut self.factor_mem),
-                    Default::default(),
-                )
-                .is_ok()
+        // Column `k` of `P K Pᵀ` is row `fwd[k]` of `K`.
+        let (base, roles, fwd) = (&self.base, &self.roles, &self.sym.fwd);
+        let diagonal = |k: usize| {
+            let i = fwd[k];
+            regularized(base[p.diag_slot[i]], roles[i], i < p.n, delta_w, delta_c)
         };
+        let ok = self
+            .sym
+            .supernodes
+            .factor(base, diagonal, &mut self.l_values, &mut self.solve_tmp)
+            .is_ok();
         // The scale of `K` without regularization: a large `δ_w` must not
         // make the (correctly signed, small) constraint pivots look singular.
         let scale = self.scale;
@@ -1133,18 +1075,12 @@ impl Kkt {
     }
 
     fn solve_raw(&mut self, b: &mut [f64]) {
-        let dim = b.len();
         for (r, &i) in self.rhs.iter_mut().zip(&self.sym.fwd) {
             *r = b[i];
         }
-        if let Some(sn) = &self.sym.supernodes {
-            sn.solve(&self.l_values, &mut self.rhs, &mut self.solve_tmp);
-        } else {
-            let ldlt = LdltRef::<usize, f64>::new(&self.sym.symbolic, &self.l_values);
-            let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, dim, 1);
-            let stack = MemStack::new(&mut self.solve_mem);
-            ldlt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
-        }
+        self.sym
+            .supernodes
+            .solve(&self.l_values, &mut self.rhs, &mut self.solve_tmp);
         for (r, &i) in self.rhs.iter().zip(&self.sym.fwd) {
             b[i] = *r;
         }

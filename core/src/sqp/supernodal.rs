@@ -259,6 +259,11 @@ impl Supernodal {
         }
     }
 
+    /// The length of the factor's values (`l_values`).
+    pub fn len_val(&self) -> usize {
+        self.val_ptr[self.val_ptr.len() - 1]
+    }
+
     /// Solves `L D Lᵀ x = b` in place, one right-hand side, with the numeric
     /// factor `l` (faer's `L_values`) and a scratch buffer: the arithmetic of
     /// faer's supernodal solve, without its per-supernode kernel calls and

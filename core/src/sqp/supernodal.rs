@@ -94,6 +94,13 @@ impl Supernodal {
         let mut pending: Vec<Vec<(usize, usize, usize)>> = vec![Vec::new(); ns];
         for d in 0..ns {
             let below = &rows[row_ptr[d]..row_ptr[d + 1]];
+            // faer's patterns are sorted (its own factorization bisects
+            // them): a descendant's rows in one supernode are consecutive.
+            debug_assert!(below.windows(2).all(|w| w[0] < w[1]), "sorted rows");
+            debug_assert!(
+                below.first().is_none_or(|&r| r >= begin[d + 1]),
+                "rows below"
+            );
             let mut i = 0;
             while i < below.len() {
                 let s = super_of[below[i]];
@@ -252,6 +259,10 @@ impl Supernodal {
             }
             let t = &mut t[..len - jj];
             gemv::<FMA>(t, block, dld, top + jj, w);
+            debug_assert!(
+                rel[jj] < self.begin[s + 1] - self.begin[s],
+                "a column of `s`"
+            );
             let target = &mut rest[rel[jj] * sld..(rel[jj] + 1) * sld];
             for (t, &r) in t.iter().zip(&rel[jj..]) {
                 target[r] -= t;

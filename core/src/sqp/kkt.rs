@@ -412,8 +412,8 @@ pub struct Kkt {
     /// Scratch: `1 / (|K_jj| + τ)` of every variable, and a permuted right-hand side.
     inv_diag: Vec<f64>,
     rhs: Vec<f64>,
-    /// Scratch of the supernodal solve.
-    solve_tmp: Vec<f64>,
+    /// Scratch of the supernodal factorization and solve.
+    supernodal_tmp: Vec<f64>,
     l_values: Vec<f64>,
     roles: Vec<RowRole>,
     factored: bool,
@@ -694,7 +694,7 @@ impl Kkt {
         Kkt {
             inv_diag: vec![0.0; n],
             rhs: vec![0.0; dim],
-            solve_tmp: Vec::with_capacity(dim),
+            supernodal_tmp: Vec::with_capacity(dim),
             base: vec![0.0; nnz],
             unpinned: vec![0.0; nnz],
             scale: 1.0,
@@ -832,7 +832,7 @@ impl Kkt {
         let ok = self
             .sym
             .supernodes
-            .factor(base, diagonal, &mut self.l_values, &mut self.solve_tmp)
+            .factor(base, diagonal, &mut self.l_values, &mut self.supernodal_tmp)
             .is_ok();
         // The scale of `K` without regularization: a large `δ_w` must not
         // make the (correctly signed, small) constraint pivots look singular.
@@ -1080,7 +1080,7 @@ impl Kkt {
         }
         self.sym
             .supernodes
-            .solve(&self.l_values, &mut self.rhs, &mut self.solve_tmp);
+            .solve(&self.l_values, &mut self.rhs, &mut self.supernodal_tmp);
         for (r, &i) in self.rhs.iter().zip(&self.sym.fwd) {
             b[i] = *r;
         }

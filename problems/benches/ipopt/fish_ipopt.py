@@ -726,6 +726,14 @@ def parse_args(argv=None):
     ap.add_argument(
         "--repeat", type=int, default=5, help="solves per problem; the minimum time is reported"
     )
+    ap.add_argument(
+        "--rounds",
+        type=int,
+        default=1,
+        help="side-by-side rounds: IPOPT's repeats and dmoc's alternate this many times, "
+        "each tool's minimum over all rounds is reported (a machine whose speed drifts "
+        "then slows both alike; default 1)",
+    )
     ap.add_argument("--json", type=Path, help="write every result (with q and u) to this file")
     ap.add_argument("--verbose", action="store_true", help="IPOPT print_level 5")
     ap.add_argument(
@@ -770,6 +778,8 @@ def parse_args(argv=None):
     args.guess = names
     if args.repeat < 1:
         ap.error("--repeat must be >= 1")
+    if args.rounds < 1:
+        ap.error("--rounds must be >= 1")
     return args
 
 
@@ -865,6 +875,18 @@ def main(argv=None) -> int:
                     "success": runs[0]["success"],
                 }
             d = run_dmoc(dmoc, N, args.repeat, path)
+            # Further rounds alternate the two tools; each keeps its fastest.
+            x0 = nlp.initial_point("linear")
+            for _ in range(args.rounds - 1):
+                if "error" in d:
+                    break
+                t_ipopt = min(nlp.solve(x0)["t_wall"] for _ in range(args.repeat))
+                linear_result["t_wall"] = min(linear_result["t_wall"], t_ipopt)
+                again = run_dmoc(dmoc, N, args.repeat, path)
+                if "error" in again:
+                    d = again
+                    break
+                d["solve_seconds"] = min(d["solve_seconds"], again["solve_seconds"])
             if "error" not in d and verdict(linear_result, d) != "equal":
                 # Different optima: is dmoc's a local optimum of this
                 # independent formulation too? IPOPT started there should stay.
@@ -906,7 +928,12 @@ def main(argv=None) -> int:
                     "optima": verdict(c["ipopt"], c["dmoc"]) if "error" not in c["dmoc"] else None,
                 }
             )
-        payload = {"machine": machine, "repeat": args.repeat, "comparisons": rows}
+        payload = {
+            "machine": machine,
+            "repeat": args.repeat,
+            "rounds": args.rounds,
+            "comparisons": rows,
+        }
         args.summary.write_text(json.dumps(to_jsonable(payload), indent=1) + "\n")
         print(f"wrote {args.summary}")
 

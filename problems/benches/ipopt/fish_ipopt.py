@@ -880,8 +880,10 @@ def main(argv=None) -> int:
             for _ in range(args.rounds - 1):
                 if "error" in d:
                     break
-                t_ipopt = min(nlp.solve(x0)["t_wall"] for _ in range(args.repeat))
-                linear_result["t_wall"] = min(linear_result["t_wall"], t_ipopt)
+                times = [nlp.solve(x0)["t_wall"] for _ in range(args.repeat)]
+                linear_result["t_wall"] = min(linear_result["t_wall"], *times)
+                if "t_wall_all" in linear_result:
+                    linear_result["t_wall_all"] += times
                 again = run_dmoc(dmoc, N, args.repeat, path)
                 if "error" in again:
                     d = again

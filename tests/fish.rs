@@ -1569,6 +1569,70 @@ fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
     assert_meets_spec(&inst, &strike);
 }
 
+/// A wide-spread fully actuated strike (`robustness.py --spread wide --seed
+/// 7102`, instance 0, full) whose pitch-over turns `pitch-over+, roll±`
+/// enter feasibility restoration at controls far below the forces they need.
+const WIDE_FULL_RESTORED: &str = r#"
+[body]
+semi_axes = [4.095629706014291, 0.4747679192381311, 0.795253894671413]
+[time]
+duration = 0.4085141474299699
+nodes = 40
+[start]
+q = [0, 0, 0, 0.2616959148172085, 0.38422596592312164, 0.06306151135986376]
+qdot = [3.347390179814464, 0.6950117649452419, 0.17995091230126592, 0.219826903735164, 0, -0.2673473135649964]
+[end]
+q = [-3.1769238225181162, -3.0522656060578113, 0.7132865911219666, 0.13661312441103113, 0.4082826809527065, 1.9789968679116097]
+[actuation]
+mode = "full"
+"#;
+
+#[test]
+fn a_restoration_moves_the_controls_in_their_own_units_and_reaches_an_optimum() {
+    use dmoc::sqp::{Start, StepKind};
+    use dmoc::transcription::Dmoc;
+    let inst = instance::parse(WIDE_FULL_RESTORED, "wide full").unwrap();
+    let sys = solve::build_system(&inst).unwrap();
+    let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    // The optimum the straight line reaches.
+    let line = nlp.guess(Guess::Linear, None);
+    let r_line = dmoc::sqp::solve(&mut nlp, &Start::cold(line), &Settings::default()).unwrap();
+    assert_eq!(r_line.status, Status::Optimal, "{}", r_line.message);
+    // Before Moré's column scaling this start's restoration could not move
+    // the controls (their Jacobian columns `h/4 B` are about 10⁻⁵ of the
+    // positions' `M/h`): the solve ended `numerical_error` after 100
+    // iterations with the controls still near zero (objective 5.9e-5).
+    let x = turn_start(&nlp, "pitch-over+, roll-");
+    let r = dmoc::sqp::solve(&mut nlp, &Start::cold(x.clone()), &Settings::default()).unwrap();
+    eprintln!(
+        "pitch-over+, roll-: {} after {} iterations, objective {:.6} (straight line {:.6})",
+        r.status, r.iterations, r.objective, r_line.objective
+    );
+    assert_eq!(r.status, Status::Optimal, "{}", r.message);
+    assert!(
+        r.log
+            .iter()
+            .any(|l| l.step_kind == Some(StepKind::Restoration)),
+        "the start no longer goes through restoration: the test lost its point"
+    );
+    assert!(
+        (r.objective - r_line.objective).abs() <= 1e-9 * r_line.objective,
+        "{} vs {}",
+        r.objective,
+        r_line.objective
+    );
+    // The same start through the fish's own API meets the spec.
+    let tr = nlp.trajectory(&x).unwrap();
+    let guess = TrajectoryGuess {
+        t: tr.t,
+        q: tr.q,
+        u: tr.u,
+    };
+    let strike = solve_from(&inst, Starts::Trajectory(guess));
+    assert_eq!(strike.best.status, Status::Optimal);
+    assert_meets_spec(&inst, &strike);
+}
+
 /// The reference body and start with a torque-only mask and the end `end_q`.
 fn torques_only(end_q: [f64; 6]) -> FishInstance {
     let mut inst = reference().with_actuation(Actuation {

@@ -17,8 +17,17 @@
 //! [ J_W  −I  ] [ y ] = [ −r_W ]     ⇔    (J_WᵀJ_W + μI) d = −J_Wᵀ r_W,
 //! ```
 //!
-//! over the violated rows `W` and the variables not held at a bound; a
-//! trial `proj(x + d)` that lowers `½‖r‖²` is taken and `μ` falls, otherwise
+//! over the violated rows `W` and the variables not held at a bound, in
+//! Moré's column scaling (Moré 1978, §6): `J_W` stands for `J_W D⁻¹` and `d`
+//! for `d̃ = D d`, `D` the diagonal of the largest column norms of `J_W` met
+//! in this restoration, i.e. `(D⁻¹J_WᵀJ_W D⁻¹ + μI) d̃ = −D⁻¹J_Wᵀ r_W`. The
+//! damping `μ‖D d‖²` and the stationarity test then weigh every variable in
+//! its own units: a fish strike's control columns `h/4 B` are 10⁻⁵ of its
+//! position columns `M/h` at the reference step and 10⁻¹¹ at a 0.6 ms
+//! duration, and unscaled, no `μ` let the controls move while the violation's
+//! gradient looked stationary (a false certificate: every fully actuated
+//! strike is feasible). A trial `proj(x + d)` that lowers `½‖r‖²` is taken
+//! and `μ` falls, otherwise
 //! `μ` grows. It ends in one of three ways ([`Outcome`]): the violation fell
 //! to [`RESTORED_FRACTION`] of its entry value (or below the tolerance), and
 //! the SQP goes on from there with fresh multipliers; the iterate is a
@@ -41,12 +50,13 @@ pub const MAX_STEPS: usize = 100;
 /// point counts as stationary (see [`Outcome::Infeasible`]).
 pub const STATIONARY: f64 = 1e-6;
 
-/// First `μ`, relative to the largest squared Jacobian entry of the violated
-/// rows where restoration began (the problem's scale, not the current
-/// point's, which vanishes at a degenerate minimum of the violation).
+/// First `μ`, for the column-scaled Jacobian `J_W D⁻¹` (columns of norm at
+/// most 1; `D` holds the largest norms met since restoration began, the
+/// problem's scale, not the current point's, which vanishes at a degenerate
+/// minimum of the violation).
 const FIRST_MU: f64 = 1e-4;
 
-/// `μ` above which (relative, as [`FIRST_MU`]) a step that fails counts as no progress.
+/// `μ` above which a step that fails counts as no progress.
 const MAX_MU: f64 = 1e8;
 
 /// How a restoration ended.
@@ -60,16 +70,17 @@ pub enum Outcome {
         /// Steps taken.
         steps: usize,
     },
-    /// A stationary point of a positive violation: the projected gradient
-    /// `P Jᵀr` of `½‖r‖²` vanishes to [`STATIONARY`] relative to `‖r‖₂`
-    /// times the largest `|J_ij|` where restoration began — a local
-    /// infeasibility certificate.
+    /// A stationary point of a positive violation: the column-scaled
+    /// projected gradient `P D⁻¹ Jᵀr` of `½‖r‖²` vanishes
+    /// to [`STATIONARY`] relative to `‖r‖₂` — a local infeasibility
+    /// certificate in every variable's own units (`J D⁻¹` has columns of
+    /// norm at most 1).
     Infeasible {
         /// The point.
         point: Point,
         /// Steps taken.
         steps: usize,
-        /// `‖P Jᵀr‖∞ / (‖r‖₂ max|J_ij|)` there (`J` at the entry).
+        /// `‖P D⁻¹ Jᵀr‖∞ / ‖r‖₂` there.
         stationarity: f64,
     },
     /// No step lowers the violation any more (`μ` at its largest, or the
@@ -84,20 +95,59 @@ pub enum Outcome {
     },
 }
 
-/// The largest squared Jacobian entry of the rows with a residual.
-fn violated_jacobian_scale(model: &Model, jac: &[f64], r: &[f64]) -> f64 {
-    let mut scale = 0.0f64;
+/// Raises Moré's column scales `d` to the column norms of the rows with a
+/// residual (a column that has been zero throughout keeps `d_j = 0`, and
+/// scale 1 in [`scaled_jacobian`]); `sq` is scratch. Whether any column
+/// has a positive finite norm.
+fn raise_column_scales(
+    model: &Model,
+    jac: &[f64],
+    r: &[f64],
+    d: &mut [f64],
+    sq: &mut [f64],
+) -> bool {
+    sq.fill(0.0);
     let mut k = 0;
     for b in &model.structure.jacobian {
         for row in 0..b.rows {
             let width = b.cols.len();
             if r[b.row0 + row] != 0.0 {
-                scale = jac[k..k + width].iter().fold(scale, |a, v| a.max(v * v));
+                for (&j, v) in b.cols.iter().zip(&jac[k..k + width]) {
+                    sq[j] += v * v;
+                }
             }
             k += width;
         }
     }
-    scale
+    let mut any = false;
+    for (dj, &s) in d.iter_mut().zip(sq.iter()) {
+        let norm = s.sqrt();
+        if norm > 0.0 && norm.is_finite() {
+            any = true;
+            *dj = dj.max(norm);
+        }
+    }
+    any
+}
+
+/// `D⁻¹` of column `j` (1 for a column that has been zero throughout).
+fn inverse_scale(d: &[f64], j: usize) -> f64 {
+    if d[j] > 0.0 { 1.0 / d[j] } else { 1.0 }
+}
+
+/// The column-scaled Jacobian `J D⁻¹`, in the NLP's Jacobian value order.
+fn scaled_jacobian(model: &Model, jac: &[f64], d: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    let mut k = 0;
+    for b in &model.structure.jacobian {
+        for _ in 0..b.rows {
+            let width = b.cols.len();
+            for (&j, v) in b.cols.iter().zip(&jac[k..k + width]) {
+                out.push(v * inverse_scale(d, j));
+            }
+            k += width;
+        }
+    }
 }
 
 /// `½ Σ_i r_i²` of scaled constraint values.
@@ -139,11 +189,13 @@ pub fn restore(
     let zero_hess = vec![0.0; model.structure.hessian_len()];
     let mut pt = start.clone();
     let mut value = half_squared(model, &pt.c);
-    let mut mu_rel = FIRST_MU;
+    let mut mu = FIRST_MU;
     let mut steps = 0;
     let mut jtr = vec![0.0; n];
     let mut c_trial = vec![0.0; m];
-    let mut entry_scale = None;
+    // Moré's column scales `D`, scratch, and the scaled Jacobian `J D⁻¹`.
+    let (mut col_scale, mut col_sq) = (vec![0.0; n], vec![0.0; n]);
+    let mut jac_scaled = Vec::with_capacity(pt.jac.len());
     let stuck = |pt: Point, steps: usize, reason: String| Outcome::Stuck {
         point: pt,
         steps,
@@ -164,15 +216,15 @@ pub fn restore(
                 RowRole::Active
             });
         }
-        let scale = violated_jacobian_scale(model, &pt.jac, &r);
-        let entry_scale = *entry_scale.get_or_insert(scale);
-        // First order: the projected gradient of ½‖r‖², against ‖r‖ and the
-        // Jacobian's size where restoration began.
+        let differentiable = raise_column_scales(model, &pt.jac, &r, &mut col_scale, &mut col_sq);
+        // First order: the column-scaled projected gradient of ½‖r‖², against ‖r‖.
         let projected = (0..n)
             .filter(|&j| roles[j] == RowRole::Active)
-            .fold(0.0f64, |a, j| a.max(jtr[j].abs()));
+            .fold(0.0f64, |a, j| {
+                a.max((jtr[j] * inverse_scale(&col_scale, j)).abs())
+            });
         let r_norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let stationarity = projected / (r_norm * entry_scale.sqrt());
+        let stationarity = projected / r_norm;
         if stationarity <= STATIONARY {
             return Outcome::Infeasible {
                 point: pt,
@@ -188,20 +240,20 @@ pub fn restore(
                 RowRole::Pinned
             });
         }
-        if scale == 0.0 || !scale.is_finite() {
+        if !differentiable {
             return stuck(
                 pt,
                 steps,
                 "the violated constraints have no derivative".into(),
             );
         }
-        kkt.assemble(&zero_hess, &pt.jac, &roles);
+        scaled_jacobian(model, &pt.jac, &col_scale, &mut jac_scaled);
+        kkt.assemble(&zero_hess, &jac_scaled, &roles);
         // A trial μ after another until one lowers ½‖r‖².
         let accepted = loop {
-            let mu = mu_rel * entry_scale;
             if !kkt.factor_at(mu, 1.0, inertia) {
-                mu_rel *= 10.0;
-                if mu_rel > MAX_MU * (1.0 + 1e-9) {
+                mu *= 10.0;
+                if mu > MAX_MU * (1.0 + 1e-9) {
                     break None;
                 }
                 continue;
@@ -216,7 +268,7 @@ pub fn restore(
             let x_trial: Vec<f64> = (0..n)
                 .map(|j| {
                     let d = if roles[j] == RowRole::Active {
-                        rhs[j]
+                        rhs[j] * inverse_scale(&col_scale, j)
                     } else {
                         0.0
                     };
@@ -231,8 +283,8 @@ pub fn restore(
             match trial {
                 Some((f, v)) if v < value * (1.0 - 1e-12) => break Some((x_trial, f, v)),
                 _ => {
-                    mu_rel *= 10.0;
-                    if mu_rel > MAX_MU * (1.0 + 1e-9) {
+                    mu *= 10.0;
+                    if mu > MAX_MU * (1.0 + 1e-9) {
                         break None;
                     }
                 }
@@ -243,7 +295,7 @@ pub fn restore(
                 pt,
                 steps,
                 format!(
-                    "no Levenberg–Marquardt step lowers the violation (μ up to {MAX_MU:.0e} × the largest squared Jacobian entry; projected gradient {stationarity:.2e} relative)"
+                    "no Levenberg–Marquardt step lowers the violation (μ up to {MAX_MU:.0e} in column-scaled units; projected gradient {stationarity:.2e} relative)"
                 ),
             );
         };
@@ -255,7 +307,7 @@ pub fn restore(
             return stuck(pt, steps, format!("derivatives failed: {e}"));
         }
         // An accepted step lets μ fall (towards Gauss–Newton steps).
-        mu_rel = (mu_rel / 10.0).max(1e-12);
+        mu = (mu / 10.0).max(1e-12);
         value = v_new;
         pt = next;
         steps += 1;
@@ -288,7 +340,11 @@ mod tests {
 
     impl DenseProblem<2> for Case {
         fn num_constraints(&self) -> usize {
-            if self.kind == 0 { 2 } else { 1 }
+            if self.kind == 0 || self.kind == 3 {
+                2
+            } else {
+                1
+            }
         }
         fn objective<D: Dual>(&self, x: &[Real<D>; 2]) -> Real<D> {
             x[0] * 0.0
@@ -303,6 +359,12 @@ mod tests {
                 }
                 // x1² + x2² + 1 = 0: infeasible, least violated at 0.
                 1 => c[0] = a * a + b * b + 1.0,
+                // x1 = 2 and 10⁻⁹ x2 = 1: feasible, with columns 10⁹ apart
+                // (the units of a fast strike's controls).
+                3 => {
+                    c[0] = a - 2.0;
+                    c[1] = b * 1e-9 - 1.0;
+                }
                 // x1 = 0 outside the bounds x1 ≥ lo > 0.
                 _ => c[0] = a + b * 0.0,
             }
@@ -365,6 +427,31 @@ mod tests {
         // The Jacobian came with the point: c = (x1²+x2²−1, x1−x2).
         let (a, b) = (point.x[0], point.x[1]);
         assert_eq!(point.jac, vec![2.0 * a, 2.0 * b, 1.0, -1.0]);
+    }
+
+    #[test]
+    fn a_variable_in_other_units_is_moved_and_not_certified_stationary() {
+        // Unscaled, μ (relative to the largest squared entry, 1) held the
+        // second variable to steps of 10⁻⁵ where it needs 10⁹, and once the
+        // first row held, its gradient 10⁻⁹ r looked stationary.
+        let case = Case {
+            kind: 3,
+            lo: -1e12,
+            hi: 1e12,
+        };
+        let (out, entry) = run(case, [0.0, 0.0]);
+        let Outcome::Restored { point, .. } = out else {
+            panic!("not restored: {out:?}");
+        };
+        let mut nlp = DenseNlp::<Case, 2>(case);
+        let model = Model::new(&mut nlp).expect("valid");
+        let after = model.unscaled_violation(&point.c);
+        assert!(after <= RESTORED_FRACTION * entry, "{after} of {entry}");
+        assert!(
+            (point.x[1] * 1e-9 - 1.0).abs() <= RESTORED_FRACTION,
+            "{:?}",
+            point.x
+        );
     }
 
     #[test]

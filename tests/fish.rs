@@ -1553,20 +1553,32 @@ fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
     );
     // The same start through the fish's own API: the same optimum, and it
     // meets the spec by the independent check.
-    let tr = nlp.trajectory(&x).unwrap();
+    through_the_fish_api(&inst, &mut nlp, &x, r.objective);
+}
+
+/// The start `x` of `nlp` (a transcription of `inst`) as a trajectory start
+/// of the fish's own API: it reaches `objective`, and meets the spec by the
+/// independent check.
+fn through_the_fish_api(
+    inst: &FishInstance,
+    nlp: &mut dmoc::transcription::Dmoc<'_>,
+    x: &[f64],
+    objective: f64,
+) {
+    let tr = nlp.trajectory(x).unwrap();
     let guess = TrajectoryGuess {
         t: tr.t,
         q: tr.q,
         u: tr.u,
     };
-    let strike = solve_from(&inst, Starts::Trajectory(guess));
+    let strike = solve_from(inst, Starts::Trajectory(guess));
+    assert_eq!(strike.best.status, Status::Optimal);
     assert!(
-        (strike.best.objective - r.objective).abs() <= 1e-9 * r.objective,
-        "{} vs {}",
-        strike.best.objective,
-        r.objective
+        (strike.best.objective - objective).abs() <= 1e-9 * objective,
+        "{} vs {objective}",
+        strike.best.objective
     );
-    assert_meets_spec(&inst, &strike);
+    assert_meets_spec(inst, &strike);
 }
 
 /// A wide-spread fully actuated strike (`robustness.py --spread wide --seed
@@ -1621,16 +1633,7 @@ fn a_restoration_moves_the_controls_in_their_own_units_and_reaches_an_optimum() 
         r.objective,
         r_line.objective
     );
-    // The same start through the fish's own API meets the spec.
-    let tr = nlp.trajectory(&x).unwrap();
-    let guess = TrajectoryGuess {
-        t: tr.t,
-        q: tr.q,
-        u: tr.u,
-    };
-    let strike = solve_from(&inst, Starts::Trajectory(guess));
-    assert_eq!(strike.best.status, Status::Optimal);
-    assert_meets_spec(&inst, &strike);
+    through_the_fish_api(&inst, &mut nlp, &x, r.objective);
 }
 
 /// The reference body and start with a torque-only mask and the end `end_q`.

@@ -216,7 +216,14 @@ pub fn restore(
                 RowRole::Active
             });
         }
-        let differentiable = raise_column_scales(model, &pt.jac, &r, &mut col_scale, &mut col_sq);
+        // A point whose violated rows have no derivative certifies nothing.
+        if !raise_column_scales(model, &pt.jac, &r, &mut col_scale, &mut col_sq) {
+            return stuck(
+                pt,
+                steps,
+                "the violated constraints have no derivative".into(),
+            );
+        }
         // First order: the column-scaled projected gradient of ½‖r‖², against ‖r‖.
         let projected = (0..n)
             .filter(|&j| roles[j] == RowRole::Active)
@@ -239,13 +246,6 @@ pub fn restore(
             } else {
                 RowRole::Pinned
             });
-        }
-        if !differentiable {
-            return stuck(
-                pt,
-                steps,
-                "the violated constraints have no derivative".into(),
-            );
         }
         scaled_jacobian(model, &pt.jac, &col_scale, &mut jac_scaled);
         kkt.assemble(&zero_hess, &jac_scaled, &roles);
@@ -365,6 +365,8 @@ mod tests {
                     c[0] = a - 2.0;
                     c[1] = b * 1e-9 - 1.0;
                 }
+                // 1 = 0: violated, without a derivative.
+                4 => c[0] = a * 0.0 + 1.0,
                 // x1 = 0 outside the bounds x1 ≥ lo > 0.
                 _ => c[0] = a + b * 0.0,
             }
@@ -452,6 +454,21 @@ mod tests {
             "{:?}",
             point.x
         );
+    }
+
+    #[test]
+    fn a_violated_row_without_a_derivative_is_stuck_not_certified() {
+        let case = Case {
+            kind: 4,
+            lo: -10.0,
+            hi: 10.0,
+        };
+        let (out, _) = run(case, [0.5, 0.5]);
+        let Outcome::Stuck { steps, reason, .. } = out else {
+            panic!("not stuck: {out:?}");
+        };
+        assert_eq!(steps, 0);
+        assert!(reason.contains("no derivative"), "{reason}");
     }
 
     #[test]

@@ -382,6 +382,12 @@ mod tests {
         }
     }
 
+    /// The unscaled violation of constraint values `c` of `case`.
+    fn violation(case: Case, c: &[f64]) -> f64 {
+        let mut nlp = DenseNlp::<Case, 2>(case);
+        Model::new(&mut nlp).expect("valid").unscaled_violation(c)
+    }
+
     fn run(case: Case, x0: [f64; 2]) -> (Outcome, f64) {
         let mut nlp = DenseNlp::<Case, 2>(case);
         let mut model = Model::new(&mut nlp).expect("valid");
@@ -420,9 +426,7 @@ mod tests {
         let Outcome::Restored { point, steps } = out else {
             panic!("not restored: {out:?}");
         };
-        let mut nlp = DenseNlp::<Case, 2>(case);
-        let model = Model::new(&mut nlp).expect("valid");
-        let after = model.unscaled_violation(&point.c);
+        let after = violation(case, &point.c);
         assert!(entry > 10.0, "{entry}");
         assert!(after <= RESTORED_FRACTION * entry, "{after} of {entry}");
         assert!((1..=MAX_STEPS).contains(&steps), "{steps}");
@@ -445,9 +449,7 @@ mod tests {
         let Outcome::Restored { point, .. } = out else {
             panic!("not restored: {out:?}");
         };
-        let mut nlp = DenseNlp::<Case, 2>(case);
-        let model = Model::new(&mut nlp).expect("valid");
-        let after = model.unscaled_violation(&point.c);
+        let after = violation(case, &point.c);
         assert!(after <= RESTORED_FRACTION * entry, "{after} of {entry}");
         assert!(
             (point.x[1] * 1e-9 - 1.0).abs() <= RESTORED_FRACTION,

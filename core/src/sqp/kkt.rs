@@ -85,116 +85,57 @@ impl KktPattern {
     ///
     /// Linear in the number of structure values: every Hessian (upper half)
     /// and Jacobian value is a *request* for the slot of its `(row, col)`
-    /// entry; requests are bucketed by column, each column's rows are
-    /// deduplicated and sorted, and the slots are handed out column by column
-    /// through a row-position workspace.
+    /// entry ([`for_each_request`]); two counting sorts (by row, then stably
+    /// by column) line every column's requests up by row, and each distinct
+    /// row of a column is handed the next slot.
     pub fn new(n: usize, m: usize, structure: &Structure) -> Self {
         let dim = n + m;
         let (n_hess, n_jac) = (structure.hessian_len(), structure.jacobian_len());
         // Requests 0..n_hess are Hessian values, n_hess.. Jacobian values,
         // then one diagonal request per row of `K`.
         let diag_request = n_hess + n_jac;
-        let mut count = vec![1usize; dim + 1];
-        for block in &structure.hessian {
-            for (a, &ga) in block.iter().enumerate() {
-                for &gb in &block[a..] {
-                    count[ga.max(gb)] += 1;
-                }
-            }
+        // Two counting sorts of the requests, by row, then stably by column:
+        // every column's requests come out sorted by row, repeats side by side.
+        let mut row_start = vec![0usize; dim + 1];
+        let mut col_start = vec![0usize; dim + 1];
+        for_each_request(n, m, structure, |r, c, _| {
+            row_start[r + 1] += 1;
+            col_start[c + 1] += 1;
+        });
+        for i in 0..dim {
+            row_start[i + 1] += row_start[i];
+            col_start[i + 1] += col_start[i];
         }
-        for b in &structure.jacobian {
-            for r in 0..b.rows {
-                count[n + b.row0 + r] += b.cols.len();
-            }
-        }
-        // Bucket start of every column (exclusive prefix sums), then the fill.
-        let mut bucket = Vec::with_capacity(dim + 1);
-        let mut total = 0;
-        for &k in &count[..dim] {
-            bucket.push(total);
-            total += k;
-        }
-        bucket.push(total);
-        let mut fill = bucket.clone();
-        let mut entries = vec![(0usize, 0usize); total]; // (row, request)
-        let mut put = |col: usize, row: usize, request: usize| {
-            entries[fill[col]] = (row, request);
-            fill[col] += 1;
-        };
-        for c in 0..dim {
-            put(c, c, diag_request + c);
-        }
-        let mut request = 0;
-        for block in &structure.hessian {
-            let k = block.len();
-            for (a, &ga) in block.iter().enumerate() {
-                for (b, &gb) in block.iter().enumerate().skip(a) {
-                    put(ga.max(gb), ga.min(gb), request + a * k + b);
-                }
-            }
-            request += k * k;
-        }
-        for b in &structure.jacobian {
-            for r in 0..b.rows {
-                for &c in &b.cols {
-                    put(n + b.row0 + r, c, request);
-                    request += 1;
-                }
-            }
-        }
-        // Distinct rows of every column (unsorted), then sorted by two
-        // transpositions (counting sorts): columns → rows → columns.
-        let mut mark = vec![NONE; dim];
-        let mut un_ptr = Vec::with_capacity(dim + 1);
-        let mut un_idx = Vec::with_capacity(total);
-        let mut row_count = vec![0usize; dim + 1];
-        un_ptr.push(0);
-        for c in 0..dim {
-            for &(r, _) in &entries[bucket[c]..bucket[c + 1]] {
-                if mark[r] != c {
-                    mark[r] = c;
-                    un_idx.push(r);
-                    row_count[r + 1] += 1;
-                }
-            }
-            un_ptr.push(un_idx.len());
-        }
-        let nnz = un_idx.len();
+        let total = row_start[dim];
+        let mut by_row = vec![(0usize, 0usize); total]; // (column, request)
+        let mut next = row_start.clone();
+        for_each_request(n, m, structure, |r, c, request| {
+            by_row[next[r]] = (c, request);
+            next[r] += 1;
+        });
+        let mut by_col = vec![(0usize, 0usize); total]; // (row, request)
+        let mut next = col_start.clone();
         for r in 0..dim {
-            row_count[r + 1] += row_count[r];
-        }
-        let mut cols_of_row = vec![0usize; nnz];
-        let mut next = row_count.clone();
-        for c in 0..dim {
-            for &r in &un_idx[un_ptr[c]..un_ptr[c + 1]] {
-                cols_of_row[next[r]] = c;
-                next[r] += 1;
-            }
-        }
-        let mut col_ptr = un_ptr;
-        let mut row_idx = un_idx;
-        let mut next = col_ptr.clone();
-        for r in 0..dim {
-            for &c in &cols_of_row[row_count[r]..row_count[r + 1]] {
-                row_idx[next[c]] = r;
+            for &(c, request) in &by_row[row_start[r]..row_start[r + 1]] {
+                by_col[next[c]] = (r, request);
                 next[c] += 1;
             }
         }
-        col_ptr.truncate(dim + 1);
+        // The distinct rows of a column are its slots, handed out column by column.
+        let mut col_ptr = Vec::with_capacity(dim + 1);
+        let mut row_idx = Vec::with_capacity(total);
         let mut slot_of = vec![NONE; diag_request + dim];
-        let mut pos = vec![0usize; dim];
+        col_ptr.push(0);
         for c in 0..dim {
-            for (s, &r) in row_idx
-                .iter()
-                .enumerate()
-                .take(col_ptr[c + 1])
-                .skip(col_ptr[c])
-            {
-                pos[r] = s;
+            let mut last = NONE;
+            for &(r, request) in &by_col[col_start[c]..col_start[c + 1]] {
+                if r != last {
+                    row_idx.push(r);
+                    last = r;
+                }
+                slot_of[request] = row_idx.len() - 1;
             }
-            for &(r, req) in &entries[bucket[c]..bucket[c + 1]] {
-                slot_of[req] = pos[r];
-            }
+            col_ptr.push(row_idx.len());
         }
         let diag_slot = slot_of.split_off(diag_request);
         let jac_slot = slot_of.split_off(n_hess);
@@ -275,6 +216,39 @@ impl KktPattern {
     /// Number of stored entries of the upper triangle.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
+    }
+}
+
+/// Every request for a slot of `K`'s upper triangle as `f(row, column, request)`:
+/// the upper half of every Hessian block (requests numbered by the block's
+/// full row-major values, so the lower half's numbers go unasked), every
+/// Jacobian value (constraint `i` is row `n + i` of `K`), then the diagonal.
+fn for_each_request(
+    n: usize,
+    m: usize,
+    structure: &Structure,
+    mut f: impl FnMut(usize, usize, usize),
+) {
+    let mut request = 0;
+    for block in &structure.hessian {
+        let k = block.len();
+        for (a, &ga) in block.iter().enumerate() {
+            for (b, &gb) in block.iter().enumerate().skip(a) {
+                f(ga.min(gb), ga.max(gb), request + a * k + b);
+            }
+        }
+        request += k * k;
+    }
+    for b in &structure.jacobian {
+        for r in 0..b.rows {
+            for &c in &b.cols {
+                f(c, n + b.row0 + r, request);
+                request += 1;
+            }
+        }
+    }
+    for c in 0..n + m {
+        f(c, c, request + c);
     }
 }
 
@@ -461,17 +435,10 @@ fn saddle_point_ordering(p: &KktPattern) -> Result<(Vec<usize>, Vec<usize>), Kkt
         MemStack::new(&mut mem),
     )
     .map_err(|e| KktError::Symbolic(format!("{e:?}")))?;
-    // Degree of every variable in the graph of `K`, and AMD's own threshold
-    // of a dense node (`10 √dim`, at least 16).
-    let mut degree = vec![0usize; dim];
-    for c in 0..dim {
-        for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
-            if r != c {
-                degree[r] += 1;
-                degree[c] += 1;
-            }
-        }
-    }
+    // Degree of every variable in the graph of `K` (its off-diagonal
+    // entries, the slots touching it), and AMD's own threshold of a dense
+    // node (`10 √dim`, at least 16).
+    let degree: Vec<usize> = p.touch_ptr.windows(2).map(|w| w[1] - w[0]).collect();
     let dense = ((10.0 * (dim as f64).sqrt()) as usize).max(16);
     // For every row, how many of its (non-dense) variables are still to come;
     // for every variable, the rows waiting on it.
@@ -539,49 +506,42 @@ impl PermutedPattern {
     /// The lower triangle of `P K Pᵀ`, with `inv[i]` the new index of row `i`.
     fn new(p: &KktPattern, inv: &[usize]) -> Self {
         let dim = p.dim();
-        // Entries as (row, col) of the permuted lower triangle, by original slot.
-        let entry = |s: usize, c: usize| {
-            let (a, b) = (inv[p.row_idx[s]], inv[c]);
-            (a.max(b), a.min(b))
-        };
-        // Counting sort by row, then a stable counting sort by column:
-        // every column's rows come out sorted.
+        let nnz = p.nnz();
+        // Where every slot of `K` lands, as (row, col) of the permuted lower
+        // triangle, and how many land in every row and column.
+        let mut at = Vec::with_capacity(nnz);
         let mut by_row = vec![0usize; dim + 1];
         let mut by_col = vec![0usize; dim + 1];
         for c in 0..dim {
-            for s in p.col_ptr[c]..p.col_ptr[c + 1] {
-                let (r, pc) = entry(s, c);
-                by_row[r + 1] += 1;
-                by_col[pc + 1] += 1;
+            let pc = inv[c];
+            for &r in &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]] {
+                let pr = inv[r];
+                let (row, col) = (pr.max(pc), pr.min(pc));
+                by_row[row + 1] += 1;
+                by_col[col + 1] += 1;
+                at.push((row, col));
             }
         }
         for i in 0..dim {
             by_row[i + 1] += by_row[i];
             by_col[i + 1] += by_col[i];
         }
-        let nnz = p.nnz();
+        // Counting sort by row, then a stable counting sort by column:
+        // every column's rows come out sorted.
         let mut row_sorted = vec![0usize; nnz];
-        let mut next = by_row.clone();
-        for c in 0..dim {
-            for s in p.col_ptr[c]..p.col_ptr[c + 1] {
-                let (r, _) = entry(s, c);
-                row_sorted[next[r]] = s;
-                next[r] += 1;
-            }
-        }
-        // Column of every original slot (the pattern stores columns by range).
-        let mut col_of = vec![0usize; nnz];
-        for c in 0..dim {
-            col_of[p.col_ptr[c]..p.col_ptr[c + 1]].fill(c);
+        let mut next = by_row;
+        for (s, &(row, _)) in at.iter().enumerate() {
+            row_sorted[next[row]] = s;
+            next[row] += 1;
         }
         let mut row_idx = vec![0usize; nnz];
         let mut slot = vec![0usize; nnz];
         let mut next = by_col.clone();
         for &s in &row_sorted {
-            let (r, pc) = entry(s, col_of[s]);
-            row_idx[next[pc]] = r;
-            slot[s] = next[pc];
-            next[pc] += 1;
+            let (row, col) = at[s];
+            row_idx[next[col]] = row;
+            slot[s] = next[col];
+            next[col] += 1;
         }
         PermutedPattern {
             col_ptr: by_col,
@@ -1244,6 +1204,102 @@ mod tests {
         for r in 1..m {
             assert!(inv[n + r] > inv[r - 1] && inv[n + r] > inv[r], "row {r}");
         }
+    }
+
+    /// Every request's slot is its own `(row, col)` entry of `K`'s upper
+    /// triangle, checked against a set of the entries built by brute force,
+    /// on overlapping blocks, a block that repeats a variable, and a
+    /// variable that no block names.
+    #[test]
+    fn every_request_gets_the_slot_of_its_entry_and_rows_are_sorted_once() {
+        let (n, m) = (7, 3);
+        let structure = Structure {
+            jacobian: vec![
+                JacobianBlock {
+                    row0: 0,
+                    rows: 2,
+                    cols: vec![5, 0, 3],
+                },
+                JacobianBlock {
+                    row0: 2,
+                    rows: 1,
+                    cols: vec![1, 6],
+                },
+            ],
+            hessian: vec![vec![3, 1, 0], vec![0, 3, 5], vec![2, 2, 6]],
+        };
+        let p = KktPattern::new(n, m, &structure);
+        let dim = n + m;
+        let mut entries = std::collections::BTreeSet::new();
+        for c in 0..dim {
+            entries.insert((c, c));
+        }
+        for b in &structure.hessian {
+            for &ga in b {
+                for &gb in b {
+                    entries.insert((ga.min(gb), ga.max(gb)));
+                }
+            }
+        }
+        for b in &structure.jacobian {
+            for r in 0..b.rows {
+                for &c in &b.cols {
+                    entries.insert((c, n + b.row0 + r));
+                }
+            }
+        }
+        // The pattern is exactly those entries, column by column, rows ascending.
+        let mut stored = Vec::new();
+        for c in 0..dim {
+            let rows = &p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]];
+            assert!(rows.windows(2).all(|w| w[0] < w[1]), "column {c}: {rows:?}");
+            stored.extend(rows.iter().map(|&r| (r, c)));
+        }
+        let mut expected: Vec<(usize, usize)> = entries.into_iter().collect();
+        expected.sort_by_key(|&(r, c)| (c, r));
+        assert_eq!(stored, expected);
+        let at = |slot: usize| stored[slot];
+        let mut k = 0;
+        for b in &structure.hessian {
+            for (a, &ga) in b.iter().enumerate() {
+                for (bb, &gb) in b.iter().enumerate() {
+                    if bb < a {
+                        assert_eq!(p.hess_slot[k], NONE, "lower half, value {k}");
+                    } else {
+                        assert_eq!(at(p.hess_slot[k]), (ga.min(gb), ga.max(gb)), "value {k}");
+                    }
+                    k += 1;
+                }
+            }
+        }
+        let mut k = 0;
+        for b in &structure.jacobian {
+            for r in 0..b.rows {
+                for &c in &b.cols {
+                    assert_eq!(at(p.jac_slot[k]), (c, n + b.row0 + r));
+                    k += 1;
+                }
+            }
+        }
+        for i in 0..dim {
+            assert_eq!(at(p.diag_slot[i]), (i, i));
+            // The off-diagonal slots touching i, with the other index.
+            let mut touching: Vec<(usize, usize)> = p
+                .touching(i)
+                .iter()
+                .zip(&p.touch_other[p.touch_ptr[i]..p.touch_ptr[i + 1]])
+                .map(|(&s, &o)| (s, o))
+                .collect();
+            touching.sort_unstable();
+            let mut expected: Vec<(usize, usize)> = (0..stored.len())
+                .filter(|&s| stored[s].0 != stored[s].1 && (stored[s].0 == i || stored[s].1 == i))
+                .map(|s| (s, stored[s].0 + stored[s].1 - i))
+                .collect();
+            expected.sort_unstable();
+            assert_eq!(touching, expected, "row {i}");
+        }
+        // Variable 4 is in no block: its column holds the diagonal alone.
+        assert_eq!(&p.row_idx[p.col_ptr[4]..p.col_ptr[5]], &[4]);
     }
 
     #[test]

@@ -16,7 +16,8 @@
 //! 5. a warm start from a solution terminates at once, at the same point, and
 //!    from a perturbed solution converges faster than a cold start;
 //! 6. determinism: same input, same bits (also through a reused `Solver`);
-//! 7. limits and invalid input: iteration and time limits, NaN or wrong-length
+//! 7. limits and invalid input: iteration and time limits, a tolerance below
+//!    round-off, NaN or wrong-length
 //!    starts, inconsistent bounds, a start that cannot be evaluated;
 //! 8. the verbose log runs;
 //! 9. a nonsingular KKT system is solved without regularization bias.
@@ -915,6 +916,51 @@ fn the_iteration_limit_stops_with_the_figures_of_the_last_iterate() {
         r.primal_infeasibility
     );
     assert!(r.message.contains('2'), "{}", r.message);
+}
+
+/// `min x0² + 2 x1²` s.t. `10¹³ (x0 + x1) − 7·10¹² = 0`: the constraint's
+/// terms are 7·10¹², so its round-off (about 2e-3) lies far above
+/// `constraint_tol = 1e-8`, which no double-precision point can meet.
+struct RoundOffFloor;
+
+impl DenseProblem<2> for RoundOffFloor {
+    fn num_constraints(&self) -> usize {
+        1
+    }
+    fn objective<D: Dual>(&self, x: &[Real<D>; 2]) -> Real<D> {
+        x[0] * x[0] + x[1] * x[1] * 2.0
+    }
+    fn constraints<D: Dual>(&self, x: &[Real<D>; 2], c: &mut [Real<D>]) {
+        c[0] = (x[0] + x[1]) * 1e13 - 7e12;
+    }
+    fn bounds(&self) -> Bounds {
+        Bounds {
+            x_lo: vec![f64::NEG_INFINITY; 2],
+            x_hi: vec![f64::INFINITY; 2],
+            c_lo: vec![0.0],
+            c_hi: vec![0.0],
+        }
+    }
+}
+
+/// The solver used to repeat the same null step to the iteration limit
+/// (500 iterations, `iteration_limit`) at the minimizer of this problem.
+#[test]
+fn a_tolerance_below_round_off_stops_at_once_with_the_figures() {
+    let mut nlp = DenseNlp(RoundOffFloor);
+    let r = solve(&mut nlp, &Start::cold(vec![0.1, 0.2]), &Settings::default()).expect("solve");
+    eprintln!("{}: {} ({} iterations)", r.status, r.message, r.iterations);
+    assert_eq!(r.status, Status::NumericalError);
+    assert!(r.iterations <= 5, "{} iterations", r.iterations);
+    assert!(r.message.contains("no progress possible"), "{}", r.message);
+    assert!(r.message.contains("constraint_tol"), "{}", r.message);
+    // It stopped at the minimizer x = (1.4/3, 0.7/3), to round-off.
+    assert!((r.x[0] - 1.4 / 3.0).abs() <= 1e-14, "{:?}", r.x);
+    assert!((r.x[1] - 0.7 / 3.0).abs() <= 1e-14, "{:?}", r.x);
+    // The violation it reports is the problem's own, above the tolerance.
+    let viol = violation(&mut nlp, &r.x);
+    assert_eq!(r.primal_infeasibility.to_bits(), viol.to_bits());
+    assert!(viol > Settings::default().constraint_tol);
 }
 
 #[test]

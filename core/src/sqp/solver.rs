@@ -506,6 +506,25 @@ impl Solver {
             let x_size = pt.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
             if step_size <= 1e-14 * x_size {
                 // A null primal step: the subproblem only corrects the multipliers.
+                // One that leaves them as they were, unregularized, leaves the
+                // whole state as it was: every later iteration would repeat it.
+                if step.delta_w == 0.0
+                    && step.lambda == lambda
+                    && step.z == z
+                    && step.working_set == ws
+                {
+                    break (
+                        Status::NumericalError,
+                        format!(
+                            "no progress possible: the step vanishes (‖d‖∞ = {step_size:.3e}) and the multipliers repeat, at a KKT error of {:.3e} with the unscaled constraint violation {:.3e} above constraint_tol = {:.0e} and the unscaled dual infeasibility {:.3e} (dual_tol {:.0e}); the tolerances lie below this point's round-off",
+                            meas.error,
+                            meas.primal_unscaled,
+                            settings.constraint_tol,
+                            meas.dual_unscaled,
+                            settings.dual_tol
+                        ),
+                    );
+                }
                 lambda.copy_from_slice(&step.lambda);
                 z.copy_from_slice(&step.z);
                 ws = step.working_set;

@@ -954,6 +954,7 @@ fn a_tolerance_below_round_off_stops_at_once_with_the_figures() {
     assert!(r.iterations <= 5, "{} iterations", r.iterations);
     assert!(r.message.contains("no progress possible"), "{}", r.message);
     assert!(r.message.contains("constraint_tol"), "{}", r.message);
+    assert!(r.message.contains("round-off"), "{}", r.message);
     // It stopped at the minimizer x = (1.4/3, 0.7/3), to round-off.
     assert!((r.x[0] - 1.4 / 3.0).abs() <= 1e-14, "{:?}", r.x);
     assert!((r.x[1] - 0.7 / 3.0).abs() <= 1e-14, "{:?}", r.x);

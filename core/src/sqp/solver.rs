@@ -513,11 +513,17 @@ impl Solver {
                     && step.z == z
                     && step.working_set == ws
                 {
+                    let why = if meas.error <= settings.tol {
+                        "the scaled KKT conditions hold: the unscaled tolerances lie below this point's round-off"
+                    } else {
+                        "the KKT error cannot be reduced from this point"
+                    };
                     break (
                         Status::NumericalError,
                         format!(
-                            "no progress possible: the step vanishes (‖d‖∞ = {step_size:.3e}) and the multipliers repeat, at a KKT error of {:.3e} with the unscaled constraint violation {:.3e} above constraint_tol = {:.0e} and the unscaled dual infeasibility {:.3e} (dual_tol {:.0e}); the tolerances lie below this point's round-off",
+                            "no progress possible: the step vanishes (‖d‖∞ = {step_size:.3e}) and the multipliers repeat, at a KKT error of {:.3e} (tol {:.0e}), an unscaled constraint violation of {:.3e} (constraint_tol {:.0e}) and an unscaled dual infeasibility of {:.3e} (dual_tol {:.0e}); {why}",
                             meas.error,
+                            settings.tol,
                             meas.primal_unscaled,
                             settings.constraint_tol,
                             meas.dual_unscaled,

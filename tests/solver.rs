@@ -946,12 +946,12 @@ impl DenseProblem<2> for RoundOffFloor {
 /// The solver used to repeat the same null step to the iteration limit
 /// (500 iterations, `iteration_limit`) at the minimizer of this problem.
 #[test]
-fn a_tolerance_below_round_off_stops_at_once_with_the_figures() {
+fn a_tolerance_below_round_off_stops_soon_with_the_figures() {
     let mut nlp = DenseNlp(RoundOffFloor);
     let r = solve(&mut nlp, &Start::cold(vec![0.1, 0.2]), &Settings::default()).expect("solve");
     eprintln!("{}: {} ({} iterations)", r.status, r.message, r.iterations);
     assert_eq!(r.status, Status::NumericalError);
-    assert!(r.iterations <= 5, "{} iterations", r.iterations);
+    assert!(r.iterations <= 10, "{} iterations", r.iterations);
     assert!(r.message.contains("no progress possible"), "{}", r.message);
     assert!(r.message.contains("constraint_tol"), "{}", r.message);
     assert!(r.message.contains("round-off"), "{}", r.message);

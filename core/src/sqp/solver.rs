@@ -234,6 +234,7 @@ impl Solver {
         let mut floor = 0.0;
         let mut retries = 0;
         let mut stalled = 0;
+        let mut null_steps = 0;
         let mut diverged = 0;
         let mut restorations = 0;
         let mut resets = 0;
@@ -251,6 +252,7 @@ impl Solver {
                 kkt.reset();
                 retries = 0;
                 stalled = 0;
+                null_steps = 0;
                 diverged = 0;
             };
         }
@@ -506,13 +508,16 @@ impl Solver {
             let x_size = pt.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
             if step_size <= 1e-14 * x_size {
                 // A null primal step: the subproblem only corrects the multipliers.
-                // One that leaves them as they were, unregularized, leaves the
-                // whole state as it was: every later iteration would repeat it.
-                if step.delta_w == 0.0
-                    && step.lambda == lambda
-                    && step.z == z
-                    && step.working_set == ws
-                {
+                // Unregularized and with the working set unchanged, the
+                // multipliers it gives hardly depend on the ones it started
+                // from: a run of them is a fixed point (up to round-off in
+                // the multipliers), and every later iteration would repeat it.
+                null_steps = if step.delta_w == 0.0 && step.working_set == ws {
+                    null_steps + 1
+                } else {
+                    0
+                };
+                if null_steps >= NULL_STEP_REPEATS {
                     let why = if meas.error <= settings.tol {
                         "the scaled KKT conditions hold: the unscaled tolerances lie below this point's round-off"
                     } else {
@@ -521,7 +526,7 @@ impl Solver {
                     break (
                         Status::NumericalError,
                         format!(
-                            "no progress possible: the step vanishes (‖d‖∞ = {step_size:.3e}) and the multipliers repeat, at a KKT error of {:.3e} (tol {:.0e}), an unscaled constraint violation of {:.3e} (constraint_tol {:.0e}) and an unscaled dual infeasibility of {:.3e} (dual_tol {:.0e}); {why}",
+                            "no progress possible: {null_steps} null steps in a row (last ‖d‖∞ = {step_size:.3e}) with the working set unchanged and no regularization, at a KKT error of {:.3e} (tol {:.0e}), an unscaled constraint violation of {:.3e} (constraint_tol {:.0e}) and an unscaled dual infeasibility of {:.3e} (dual_tol {:.0e}); {why}",
                             meas.error,
                             settings.tol,
                             meas.primal_unscaled,
@@ -547,6 +552,7 @@ impl Solver {
                 iteration += 1;
                 continue;
             }
+            null_steps = 0;
             // An inexact KKT solve can leave the linearized violation a hair
             // above a violation that is already at round-off, so that the
             // bound on the directional derivative is not negative although the
@@ -955,6 +961,18 @@ const ARC_FROM: f64 = 0.125;
 /// `δ_w` (1e19 on an `rua` start) the steps grow threefold an iteration as
 /// it decays, and the solve recovers.
 const STALL_ITERATIONS: usize = 10;
+
+/// A solve stops (`NumericalError`) after `NULL_STEP_REPEATS` null primal
+/// steps in a row, each unregularized and with the working set unchanged:
+/// `x` does not move, and the multipliers they give have settled (a null
+/// step's multipliers are the KKT system's at a fixed `x`, all but
+/// independent of the ones it started from). Where no double-precision
+/// point meets `constraint_tol` such steps went on to the iteration limit:
+/// `10¹³ (x0 + x1) = 7·10¹²` (round-off 2e-3) took 500 iterations, and the
+/// reference strike with every length ten times longer, under a
+/// units-invariant scaling that was tried, 490 of them (BENCHMARKS.md, "The
+/// reference strike in other units").
+const NULL_STEP_REPEATS: usize = 5;
 
 /// A solve stops as diverged (`NumericalError`) after `DIVERGED_ITERATIONS`
 /// QP steps in a row with the merit penalty at `DIVERGED_PENALTY` or more:

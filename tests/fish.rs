@@ -2,12 +2,15 @@
 //! recomputation of the spec's constraints and cost, against the CasADi +
 //! IPOPT reference optima, and the relations between its variants.
 
+use dmoc::in_units::InUnits;
 use dmoc::multistart::StartRun;
+use dmoc::nlp::{Nlp, Request};
 use dmoc::problems::fish::body::Body;
 use dmoc::problems::fish::instance::{self, Actuation, FishInstance, REFERENCE_INSTANCE, Variant};
 use dmoc::problems::fish::solve::{self, Starts, StrikeResult, TrajectoryGuess};
+use dmoc::problems::fish::units::FishUnits;
 use dmoc::sqp::{Settings, Status};
-use dmoc::transcription::{FreeTime, Guess};
+use dmoc::transcription::{Dmoc, FreeTime, Guess};
 
 /// The best known optimum of the reference instance at N = 40 (spec §7).
 const BEST_KNOWN: f64 = 43745.18;
@@ -1760,4 +1763,229 @@ fn a_converged_solve_polishes_its_constraint_violation() {
     assert_eq!(cut.best.iterations, unpolished.best.iterations);
     assert_eq!(cut.best.q, unpolished.best.q);
     assert_eq!(cut.best.message, unpolished.best.message);
+}
+
+// ---------------------------------------------------------------------------
+// The strike in other units (problems/src/fish/units.rs, core in_units).
+// ---------------------------------------------------------------------------
+
+/// `inst` with every length times `k` and every time times `s` (the similar
+/// strike at the same density), solved in the units `(k, s)`.
+fn similar(inst: &FishInstance, k: f64, s: f64) -> FishInstance {
+    let mut a = inst.clone();
+    let l = inst.body.semi_axes;
+    a.body = Body::from_semi_axes([k * l[0], k * l[1], k * l[2]]).unwrap();
+    let sp = &mut a.spec;
+    let coordinate = |i: usize| if i < 3 { k } else { 1.0 };
+    sp.duration *= s;
+    for i in 0..6 {
+        sp.start_q[i] *= coordinate(i);
+        sp.start_qdot[i] *= coordinate(i) / s;
+        sp.end_q[i] = sp.end_q[i].map(|v| v * coordinate(i));
+        sp.end_qdot[i] = sp.end_qdot[i].map(|v| v * coordinate(i) / s);
+    }
+    for (_, target) in &mut sp.end_outputs {
+        target.iter_mut().for_each(|v| *v *= k);
+    }
+    if let Some(ft) = &mut sp.free_time {
+        ft.min_duration *= s;
+        ft.max_duration *= s;
+        // w_T (N−1) h is an objective, in k⁸/s³.
+        ft.weight *= k.powi(8) / s.powi(4);
+    }
+    let units = FishUnits { length: k, time: s };
+    sp.units = units.spec_units(sp.end_outputs.iter().map(|(_, t)| t.len()).sum());
+    a
+}
+
+/// The reference instance as each variant, at `nodes` nodes.
+fn variants(nodes: usize) -> Vec<(&'static str, FishInstance)> {
+    let end = "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]";
+    let text = REFERENCE_INSTANCE.replace("nodes = 40 ", &format!("nodes = {nodes} "));
+    [
+        ("strike", text.clone()),
+        (
+            "fixed end velocity",
+            text.replace(
+                end,
+                &format!("{end}\nqdot = [-2.0, 0.5, 0.0, 0.3, 0.0, 0.0]"),
+            ),
+        ),
+        ("head-only", text.replace(end, "nose = [1.1, 1.5, 1.0]")),
+        (
+            "time-free",
+            text.replace(
+                "duration = 0.6333 ",
+                "duration = 0.6333\nfree = true\ntime_weight = 1e5\nduration_bounds = [0.2, 1.5] ",
+            ),
+        ),
+    ]
+    .into_iter()
+    .map(|(label, t)| (label, instance::parse(&t, label).unwrap()))
+    .collect()
+}
+
+/// Every output of `nlp` at `x`: f, ∇f, c, J, and the Hessian of σf + λᵀc.
+fn everything(nlp: &mut dyn Nlp, x: &[f64], sigma: f64, lambda: &[f64]) -> [Vec<f64>; 5] {
+    let st = nlp.structure();
+    let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+    let (mut f, mut g, mut c) = (0.0, vec![0.0; n], vec![0.0; m]);
+    let (mut j, mut h) = (vec![0.0; st.jacobian_len()], vec![0.0; st.hessian_len()]);
+    nlp.eval(
+        x,
+        Request {
+            objective: Some(&mut f),
+            gradient: Some(&mut g),
+            constraints: Some(&mut c),
+            jacobian: Some(&mut j),
+            hessian: Some((sigma, lambda, &mut h)),
+        },
+    )
+    .unwrap();
+    [vec![f], g, c, j, h]
+}
+
+/// A strike with its lengths times 3 and its times times 0.37, stated in
+/// those units, is the program of the strike itself: every value and
+/// derivative, the bounds and the free step's scale agree to round-off. This
+/// checks the units of every row and variable kind (DEL rows as momenta,
+/// the prescribed final velocity, the nose, the free step).
+#[test]
+fn in_its_units_a_similar_strike_is_the_same_program() {
+    for (label, b) in variants(6) {
+        let a = similar(&b, 3.0, 0.37);
+        let (sys_a, sys_b) = (
+            solve::build_system(&a).unwrap(),
+            solve::build_system(&b).unwrap(),
+        );
+        let mut nlp_a = Dmoc::new(sys_a.as_ref(), a.spec.clone()).unwrap();
+        let mut nlp_b = Dmoc::new(sys_b.as_ref(), b.spec.clone()).unwrap();
+        // A point off the solution: the straight line with controls that do not balance it.
+        let mut x = nlp_b.guess(Guess::Quadratic, None);
+        let l = nlp_b.layout().clone();
+        for k in 0..l.nodes {
+            for (i, j) in l.u(k).enumerate() {
+                x[j] = 40.0 * ((k * 6 + i) as f64).sin();
+            }
+        }
+        let lambda: Vec<f64> = (0..l.num_constraints()).map(|i| (i as f64).cos()).collect();
+        let units = nlp_a.nlp_units().unwrap();
+        let mut in_units = InUnits::new(&mut nlp_a, &units);
+        let got = everything(&mut in_units, &x, 0.8, &lambda);
+        let (bounds, scales) = (in_units.bounds(), in_units.variable_scales());
+        let want = everything(&mut nlp_b, &x, 0.8, &lambda);
+        for (what, (g, w)) in ["f", "∇f", "c", "J", "H"].iter().zip(got.iter().zip(&want)) {
+            let size = w.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let diff = g
+                .iter()
+                .zip(w)
+                .fold(0.0f64, |a, (g, w)| a.max((g - w).abs()));
+            eprintln!("{label}: {what} differs by {:.1e} of {size:.1e}", diff);
+            assert!(size > 0.0 && diff <= 1e-11 * size, "{label}: {what}");
+        }
+        let bb = nlp_b.bounds();
+        for (g, w) in [
+            (&bounds.x_lo, &bb.x_lo),
+            (&bounds.x_hi, &bb.x_hi),
+            (&bounds.c_lo, &bb.c_lo),
+            (&bounds.c_hi, &bb.c_hi),
+        ] {
+            for (g, w) in g.iter().zip(w) {
+                assert!(
+                    g == w || (g - w).abs() <= 1e-13 * w.abs(),
+                    "{label}: bound {g} {w}"
+                );
+            }
+        }
+        match (scales, nlp_b.variable_scales()) {
+            (Some(s), Some(w)) => {
+                for (s, w) in s.iter().zip(&w) {
+                    assert!((s - w).abs() <= 1e-14 * w, "{label}: scale {s} {w}");
+                }
+            }
+            (s, w) => assert_eq!(s, w, "{label}"),
+        }
+    }
+}
+
+/// A strike in other units — a fish ten times longer or shorter, a strike a
+/// thousand times shorter or longer — is solved from the straight line along
+/// the reference's path: the same iterations, and its optimum is the
+/// reference optimum rescaled. Stated as they are, the 41 cm fish and the
+/// 0.6 ms strike ended `numerical_error` (BENCHMARKS.md, "The reference
+/// strike in other units").
+#[test]
+fn a_strike_in_other_units_is_solved_along_the_references_path() {
+    let files = [
+        (
+            include_str!("../problems/benches/ipopt/scaled/length_0.1.toml"),
+            0.1f64,
+            1.0f64,
+        ),
+        (
+            include_str!("../problems/benches/ipopt/scaled/length_10.toml"),
+            10.0,
+            1.0,
+        ),
+        (
+            include_str!("../problems/benches/ipopt/scaled/time_0.001.toml"),
+            1.0,
+            0.001,
+        ),
+        (
+            include_str!("../problems/benches/ipopt/scaled/time_1000.toml"),
+            1.0,
+            1000.0,
+        ),
+    ];
+    let reference = reference();
+    let plain = solve_from(&reference, Starts::Single(Guess::Linear));
+    let (worst_ref, _) = independent_check(&reference, &plain);
+    for (text, k, s) in files {
+        let label = format!("lengths × {k}, times × {s}");
+        let inst = instance::parse(text, &label).unwrap();
+        assert!(inst.spec.units.is_some(), "{label}: solved in units");
+        let r = solve_from(&inst, Starts::Single(Guess::Linear));
+        let c0 = k.powi(8) / s.powi(3);
+        let (worst, cost) = independent_check(&inst, &r);
+        // The rows' own unit: the largest of a momentum's k⁵/s and a length's k.
+        let row = (k.powi(5) / s).max(k.powi(4) / s).max(k).max(1.0);
+        eprintln!(
+            "{label}: {} iterations ({} for the reference), objective / c0 = {:.9}, violation {worst:.2e} (reference {worst_ref:.2e}, row unit {row:.0e})",
+            r.best.iterations,
+            plain.best.iterations,
+            r.best.objective / c0
+        );
+        assert_eq!(r.best.iterations, plain.best.iterations, "{label}");
+        assert!(
+            (r.best.objective / c0 - plain.best.objective).abs() <= 1e-9 * plain.best.objective,
+            "{label}: {}",
+            r.best.objective
+        );
+        assert!((cost - r.best.cost).abs() <= 1e-10 * cost, "{label}");
+        assert!(worst <= 1e-9 * row, "{label}: violation {worst:.3e}");
+        for (qa, qb) in r.best.q.iter().zip(&plain.best.q) {
+            for i in 0..6 {
+                let unit = if i < 3 { k } else { 1.0 };
+                assert!(
+                    (qa[i] / unit - qb[i]).abs() <= 1e-8,
+                    "{label}: q {qa:?} {qb:?}"
+                );
+            }
+        }
+    }
+}
+
+/// The default multistart of the 41 cm fish finds the best known optimum,
+/// rescaled; stated as it is, every one of its starts failed.
+#[test]
+fn the_default_multistart_of_a_fish_ten_times_longer_finds_the_best_known() {
+    let text = include_str!("../problems/benches/ipopt/scaled/length_10.toml");
+    let inst = instance::parse(text, "length_10").unwrap();
+    let r = solve_defaults_all_optimal(&inst, "lengths × 10");
+    assert!(
+        (r.best.cost / 1e8 - BEST_KNOWN).abs() < 0.01,
+        "cost {}",
+        r.best.cost
+    );
 }

@@ -480,6 +480,7 @@ fn sled_spec(nodes: usize, duration: f64, distance: f64) -> Spec {
         end_qdot: vec![Some(0.0)],
         end_outputs: Vec::new(),
         fixed_controls: vec![None],
+        units: None,
     }
 }
 
@@ -956,4 +957,35 @@ fn a_grid_where_every_refinement_ends_solves_its_own_starts_and_refines_on_from_
         best.objective,
         reference.objective
     );
+}
+
+/// The cart-pole stated in other units (`[units]` in its instance file)
+/// reaches the optimum it reaches as stated, reported in its own units: the
+/// units change what the solver works in, not the answer.
+#[test]
+fn the_cart_pole_in_other_units_reaches_the_same_optimum_in_its_own_units() {
+    let entry = registry::find("cartpole").unwrap();
+    let (sys, plain) = shipped("cartpole");
+    let text = format!(
+        "{}\n[units]\ntime = 0.25\nenergy = 8.0\nobjective = 64.0\ncoordinates = {{ x = 0.5 }}\ncontrols = [16.0]\n",
+        entry.default_instance
+    );
+    let inst = instance::parse(&text, entry.info, "cartpole in units").unwrap();
+    assert!(inst.spec.units.is_some());
+    let a = solve_naive(sys.as_ref(), &plain.spec);
+    let b = solve_naive(sys.as_ref(), &inst.spec);
+    println!(
+        "cart-pole: {} iterations as stated, {} in units; objectives {:.12} and {:.12}",
+        a.iterations, b.iterations, a.objective, b.objective
+    );
+    assert_eq!(b.status, Status::Optimal, "{}", b.message);
+    assert!((a.objective - b.objective).abs() <= 1e-8 * a.objective);
+    assert_boundary_data(&b, &inst.spec);
+    for (qa, qb) in a.q.iter().zip(&b.q) {
+        for (x, y) in qa.iter().zip(qb) {
+            assert!((x - y).abs() <= 1e-6, "{qa:?} {qb:?}");
+        }
+    }
+    // The violation is the transcription's own at the reported point.
+    assert!(b.primal_infeasibility <= 1e-8, "{}", b.primal_infeasibility);
 }

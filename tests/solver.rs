@@ -28,6 +28,7 @@
 
 mod hs;
 
+use dmoc::in_units::{InUnits, NlpUnits};
 use dmoc::nlp::dense::{DenseNlp, DenseProblem};
 use dmoc::nlp::{Bounds, EvalError, Nlp, Request};
 use dmoc::sqp::{Settings, SolveResult, Solver, SqpError, Start, Status, StepKind, solve};
@@ -962,6 +963,76 @@ fn a_tolerance_below_round_off_stops_soon_with_the_figures() {
     let viol = violation(&mut nlp, &r.x);
     assert_eq!(r.primal_infeasibility.to_bits(), viol.to_bits());
     assert!(viol > Settings::default().constraint_tol);
+}
+
+/// Stated in the units of its row, `10¹³`, the same problem is solved: the
+/// solver's tolerances apply to the row in those units, and the result comes
+/// back in the problem's own (point, multipliers, objective, violation).
+#[test]
+fn in_the_units_of_its_row_the_round_off_floor_problem_is_solved() {
+    let mut nlp = DenseNlp(RoundOffFloor);
+    let units = NlpUnits {
+        variables: vec![1.0, 1.0],
+        constraints: vec![1e13],
+        objective: 1.0,
+    };
+    let start = units.start_in_units(&Start::cold(vec![0.1, 0.2]));
+    let r = solve(
+        &mut InUnits::new(&mut nlp, &units),
+        &start,
+        &Settings::default(),
+    )
+    .expect("solve");
+    let r = units.result_from_units(&mut nlp, r).expect("evaluate");
+    eprintln!("{}: {} ({} iterations)", r.status, r.message, r.iterations);
+    assert_eq!(r.status, Status::Optimal);
+    assert!((r.x[0] - 1.4 / 3.0).abs() <= 1e-14, "{:?}", r.x);
+    assert!((r.x[1] - 0.7 / 3.0).abs() <= 1e-14, "{:?}", r.x);
+    assert!((r.objective - (1.4f64.powi(2) + 2.0 * 0.7f64.powi(2)) / 9.0).abs() <= 1e-14);
+    // The violation is the problem's own, recomputed at the point.
+    assert_eq!(
+        r.primal_infeasibility.to_bits(),
+        violation(&mut nlp, &r.x).to_bits()
+    );
+    // Stationarity in the problem's own units: 2 x0 + 10¹³ λ = 4 x1 + 10¹³ λ = 0.
+    for g in [2.0 * r.x[0], 4.0 * r.x[1]] {
+        assert!((g + 1e13 * r.lambda[0]).abs() <= 1e-9, "{g} {:?}", r.lambda);
+    }
+}
+
+/// The derivatives of an NLP in units are those of its values, by central
+/// differences, and its values are the NLP's own divided by the units.
+#[test]
+fn an_nlp_in_units_has_the_derivatives_of_its_values() {
+    let case = find("HS071");
+    let mut own = (case.nlp)();
+    let units = NlpUnits {
+        variables: vec![0.5, 3.0, 0.25, 7.0],
+        constraints: vec![40.0, 0.125],
+        objective: 0.3,
+    };
+    let mut nlp = InUnits::new(own.as_mut(), &units);
+    let xt = [2.2, 0.4, 14.0, 0.2];
+    let x: Vec<f64> = xt
+        .iter()
+        .zip(&units.variables)
+        .map(|(x, d)| x * d)
+        .collect();
+    let (f, c) = eval_fc(&mut nlp, &xt);
+    let mut own = (case.nlp)();
+    let (f_own, c_own) = eval_fc(own.as_mut(), &x);
+    assert!((f * 0.3 - f_own).abs() <= 1e-12 * f_own.abs());
+    for i in 0..2 {
+        assert!((c[i] * units.constraints[i] - c_own[i]).abs() <= 1e-12 * c_own[i].abs());
+    }
+    let mismatches = dmoc::fd_check::check_nlp(&mut nlp, &xt, 0.9, &[0.7, -1.3], 1e-6);
+    assert!(mismatches.is_empty(), "{mismatches:?}");
+    let b = nlp.bounds();
+    let b_own = own.bounds();
+    for j in 0..4 {
+        assert_eq!(b.x_lo[j] * units.variables[j], b_own.x_lo[j]);
+        assert_eq!(b.x_hi[j] * units.variables[j], b_own.x_hi[j]);
+    }
 }
 
 #[test]

@@ -26,6 +26,16 @@
 //! [guess]
 //! # kind = "linear"             # or "quadratic"
 //!
+//! [units]                       # the units the solver works in (`transcription::Units`),
+//! # time = 1.0                  # each 1 unless given; for a system far from
+//! # energy = 1.0                # ordinary size, so that in these units it is of it
+//! # objective = 1.0
+//! # coordinates = { theta = 1.0 }   # by name, or an array in declaration order
+//! # controls = { tau = 1.0 }
+//! # outputs = { tip = 1.0 }     # one unit for every row of a prescribed output
+//! # node_constraints = [1.0]    # in declaration order
+//! # midpoint_constraints = [1.0]
+//!
 //! [solver]                      # see `sqp::Settings`
 //! # tol = 1e-8
 //! # constraint_tol = 1e-8
@@ -46,7 +56,7 @@ use toml::{Table, Value};
 
 use crate::sqp::Settings;
 use crate::system::{ParamOverride, SystemInfo};
-use crate::transcription::{FreeTime, Guess, MAX_NODES, Spec};
+use crate::transcription::{FreeTime, Guess, MAX_NODES, Spec, Units};
 
 /// A parsed instance.
 #[derive(Clone, Debug, PartialEq)]
@@ -393,7 +403,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
     cx.only_sections(
         &root,
         &[
-            "params", "time", "start", "end", "controls", "guess", "solver",
+            "params", "time", "start", "end", "controls", "guess", "units", "solver",
         ],
     )?;
     let empty = Table::new();
@@ -521,6 +531,15 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
             );
         }
     };
+    let units = match root.get("units") {
+        Some(v) => Some(parse_units(
+            &cx,
+            cx.table("[units]", v)?,
+            info,
+            &end_outputs,
+        )?),
+        None => None,
+    };
     let settings = parse_settings(&cx, section("solver")?)?;
     Ok(Instance {
         params,
@@ -534,10 +553,94 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
             end_qdot,
             end_outputs,
             fixed_controls,
+            units,
         },
         settings,
         guess,
         notes: note.into_iter().collect(),
+    })
+}
+
+/// The `[units]` section: every unit positive, 1 where not given.
+fn parse_units(
+    cx: &Fields,
+    t: &Table,
+    info: &SystemInfo,
+    end_outputs: &[(String, Vec<f64>)],
+) -> Result<Units, InstanceError> {
+    cx.only(
+        "units",
+        t,
+        &[
+            "time",
+            "energy",
+            "objective",
+            "coordinates",
+            "controls",
+            "outputs",
+            "node_constraints",
+            "midpoint_constraints",
+        ],
+    )?;
+    let positive = |key: String, v: f64| {
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            cx.err(key, format!("a unit must be positive, found {v}"))
+        }
+    };
+    let scalar = |name: &str| match t.get(name) {
+        Some(v) => {
+            let key = format!("[units] {name}");
+            positive(key.clone(), cx.number(&key, v)?)
+        }
+        None => Ok(1.0),
+    };
+    let named = |name: &str, names: &[&str], what: &str| -> Result<Vec<f64>, InstanceError> {
+        let key = format!("[units] {name}");
+        match t.get(name) {
+            Some(v) => cx
+                .named_vector(&key, v, names, what)?
+                .into_iter()
+                .zip(names)
+                .map(|(u, n)| positive(format!("{key}.{n}"), u.unwrap_or(1.0)))
+                .collect(),
+            None => Ok(vec![1.0; names.len()]),
+        }
+    };
+    let constraint_names = |n: usize| (0..n).map(|i| i.to_string()).collect::<Vec<_>>();
+    let node_names = constraint_names(info.node_constraints.len());
+    let midpoint_names = constraint_names(info.midpoint_constraints.len());
+    let output_names: Vec<&str> = info.outputs.iter().map(|o| o.name).collect();
+    let per_output = named("outputs", &output_names, "output")?;
+    let mut outputs = Vec::new();
+    for (name, target) in end_outputs {
+        let k = output_names
+            .iter()
+            .position(|n| n == name)
+            .expect("parsed outputs are the system's");
+        outputs.extend(std::iter::repeat_n(per_output[k], target.len()));
+    }
+    Ok(Units {
+        time: scalar("time")?,
+        coordinates: named("coordinates", info.coords, "coordinate")?,
+        controls: named("controls", info.controls, "control")?,
+        energy: scalar("energy")?,
+        objective: scalar("objective")?,
+        outputs,
+        node_constraints: named(
+            "node_constraints",
+            &node_names.iter().map(String::as_str).collect::<Vec<_>>(),
+            "node constraint",
+        )?,
+        midpoint_constraints: named(
+            "midpoint_constraints",
+            &midpoint_names
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+            "midpoint constraint",
+        )?,
     })
 }
 
@@ -662,6 +765,32 @@ mod tests {
         assert_eq!(i.settings.polish_tol, 1e-8);
     }
 
+    #[test]
+    fn units_are_one_unless_given_and_an_output_unit_covers_its_rows() {
+        assert_eq!(parse(GOOD, &INFO, "good.toml").unwrap().spec.units, None);
+        let text = format!(
+            "{GOOD}\n[units]\ntime = 0.5\nobjective = 8.0\ncoordinates = {{ x = 2.0 }}\noutputs = {{ tip = 4.0 }}\n"
+        );
+        let u = parse(&text, &INFO, "units.toml")
+            .unwrap()
+            .spec
+            .units
+            .unwrap();
+        assert_eq!(
+            u,
+            Units {
+                time: 0.5,
+                coordinates: vec![2.0, 1.0],
+                controls: vec![1.0],
+                energy: 1.0,
+                objective: 8.0,
+                outputs: vec![4.0, 4.0],
+                node_constraints: Vec::new(),
+                midpoint_constraints: Vec::new(),
+            }
+        );
+    }
+
     fn error_of(text: &str) -> String {
         parse(text, &INFO, "bad.toml").unwrap_err().to_string()
     }
@@ -728,6 +857,19 @@ mod tests {
                 "expected an integer",
             ),
             ("[time\nduration = 1".to_string(), "TOML"),
+            (
+                format!("{base}[units]\ncoordinates = {{ theta = -2.0 }}"),
+                "[units] coordinates.theta: a unit must be positive",
+            ),
+            (
+                format!("{base}[units]\ntime = 0"),
+                "[units] time: a unit must be positive",
+            ),
+            (format!("{base}[units]\nlength = 2"), "units"),
+            (
+                format!("{base}[units]\ncontrols = [1, 2]"),
+                "[units] controls: expected 1 value",
+            ),
         ];
         for (text, expected) in cases {
             let e = error_of(&text);

@@ -15,6 +15,7 @@ pub mod continuation;
 pub mod discrete_lagrangian;
 pub mod fd_check;
 pub mod forces;
+pub mod in_units;
 pub mod instance;
 pub mod integrator;
 pub mod jet;

@@ -6,6 +6,7 @@
 
 use std::io::Write;
 
+use crate::in_units::InUnits;
 use crate::nlp::EvalError;
 use crate::sqp::{Settings, SolveResult, Solver, SqpError, Start, Status};
 use crate::system::System;
@@ -142,7 +143,15 @@ pub fn solve_with(
         StartPoint::Guess(g) => Start::cold(nlp.guess(*g, None)),
         StartPoint::Point(p) => p.clone(),
     };
-    let result = solver.solve(&mut nlp, &start)?;
+    // In the spec's units, if it states them (crate::in_units).
+    let result = match nlp.nlp_units() {
+        Some(units) => {
+            let in_units = units.start_in_units(&start);
+            let result = solver.solve(&mut InUnits::new(&mut nlp, &units), &in_units)?;
+            units.result_from_units(&mut nlp, result)?
+        }
+        None => solver.solve(&mut nlp, &start)?,
+    };
     record(&mut nlp, result)
 }
 

@@ -309,6 +309,25 @@ fn fmt_vec(v: &[f64]) -> String {
     format!("({})", parts.join(", "))
 }
 
+/// A figure with six decimals, or with ten significant digits when it is
+/// too small or too large for that to show it.
+fn fmt_value(v: f64) -> String {
+    if v != 0.0 && !(1e-3..1e9).contains(&v.abs()) {
+        format!("{v:.9e}")
+    } else {
+        format!("{v:.6}")
+    }
+}
+
+/// `8`, or `1/1024` for a power of two below one.
+fn fmt_power_of_two(v: f64) -> String {
+    if v < 1.0 {
+        format!("1/{}", 1.0 / v)
+    } else {
+        format!("{v}")
+    }
+}
+
 fn summary(inst: &FishInstance, r: &StrikeResult) {
     let b = &r.best;
     say!(
@@ -319,9 +338,9 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
         b.status
     );
     say!(
-        "  cost C_d = {:.6}  (objective {:.6})   {} iterations, {:.2} ms",
-        b.cost,
-        b.objective,
+        "  cost C_d = {}  (objective {})   {} iterations, {:.2} ms",
+        fmt_value(b.cost),
+        fmt_value(b.objective),
         b.iterations,
         1e3 * b.solve_seconds
     );
@@ -350,7 +369,18 @@ fn summary(inst: &FishInstance, r: &StrikeResult) {
             say!("{}", super::common::round_line(i, grid, h));
         }
     }
-    say!("  duration {:.6} s, h = {:.6} s", b.duration, b.h);
+    say!(
+        "  duration {} s, h = {} s",
+        fmt_value(b.duration),
+        fmt_value(b.h)
+    );
+    if let Some(u) = &r.solver_units {
+        say!(
+            "  solved in units of {} cm and {} s: as the similar strike of a fish of ordinary size (figures in cm and s)",
+            fmt_power_of_two(u.length),
+            fmt_power_of_two(u.time)
+        );
+    }
     say!("  final velocity q̇_F = {}", fmt_vec(&b.final_qdot));
     say!("  final nose = {}", fmt_vec(&r.final_nose));
     say!(

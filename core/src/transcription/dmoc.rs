@@ -189,6 +189,12 @@ impl<'a> Dmoc<'a> {
         &self.layout
     }
 
+    /// The units of the variables and rows the solver works in, if the spec
+    /// states units ([`super::Units`]).
+    pub fn nlp_units(&self) -> Option<crate::in_units::NlpUnits> {
+        self.spec.units.as_ref().map(|u| self.layout.nlp_units(u))
+    }
+
     /// The step `h` at `x`.
     pub fn step(&self, x: &[f64]) -> f64 {
         match self.layout.h() {
@@ -721,7 +727,11 @@ impl Nlp for Dmoc<'_> {
     /// its own units").
     fn variable_scales(&self) -> Option<Vec<f64>> {
         let hi = self.layout.h()?;
-        let mut s = vec![1.0; self.layout.num_variables()];
+        // Every other variable at its unit (1 in the units the solver works in).
+        let mut s = match self.nlp_units() {
+            Some(units) => units.variables,
+            None => vec![1.0; self.layout.num_variables()],
+        };
         s[hi] = self.spec.duration / (self.spec.nodes - 1) as f64;
         Some(s)
     }

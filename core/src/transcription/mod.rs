@@ -5,17 +5,20 @@
 //!   controls) and their validation against the problem file;
 //! - [`layout`]: where every variable and constraint row lives;
 //! - [`dmoc`]: the [`Nlp`](crate::nlp::Nlp) implementation with exact derivatives;
-//! - [`trajectory`]: initial guesses and trajectories read off a solution.
+//! - [`trajectory`]: initial guesses and trajectories read off a solution;
+//! - [`units`]: the units a spec's quantities are measured in.
 
 pub mod dmoc;
 pub mod layout;
 pub mod spec;
 pub mod trajectory;
+pub mod units;
 
 pub use dmoc::Dmoc;
 pub use layout::Layout;
 pub use spec::{FreeTime, MAX_NODES, Spec, TranscriptionError};
 pub use trajectory::{Guess, Trajectory};
+pub use units::Units;
 
 #[cfg(test)]
 mod tests;

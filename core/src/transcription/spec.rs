@@ -1,6 +1,7 @@
 //! The run-time data of a DMOC problem: horizon, boundary conditions and
 //! fixed controls, validated against the problem file.
 
+use super::Units;
 use crate::system::{System, TerminalConfiguration, TerminalVelocity, TimeMode};
 
 /// The most nodes a transcription takes: at `N = 10⁵` a twelve-variable
@@ -41,6 +42,9 @@ pub struct Spec {
     pub end_outputs: Vec<(String, Vec<f64>)>,
     /// Controls held at a value at every node (e.g. `F2 = T3 = 0` for `rua`).
     pub fixed_controls: Vec<Option<f64>>,
+    /// The units the solver works in (`None`: the spec's own); results
+    /// are in the spec's own units either way ([`Units`]).
+    pub units: Option<Units>,
 }
 
 /// Why a spec does not describe a solvable transcription.
@@ -258,6 +262,29 @@ impl Spec {
             .any(|(i, (a, _))| self.end_outputs[..i].iter().any(|(b, _)| a == b))
         {
             return inconsistent("an end output is prescribed twice".into());
+        }
+        if let Some(units) = &self.units {
+            let output_rows: usize = self.end_outputs.iter().map(|(_, t)| t.len()).sum();
+            len("coordinate units", units.coordinates.len(), n)?;
+            len("control units", units.controls.len(), m)?;
+            len("output units", units.outputs.len(), output_rows)?;
+            len(
+                "node constraint units",
+                units.node_constraints.len(),
+                info.node_constraints.len(),
+            )?;
+            len(
+                "midpoint constraint units",
+                units.midpoint_constraints.len(),
+                info.midpoint_constraints.len(),
+            )?;
+            for (what, u) in units.named() {
+                if !(u.is_finite() && u > 0.0) {
+                    return range(format!(
+                        "the {what} unit must be positive and finite, got {u}"
+                    ));
+                }
+            }
         }
         // Boundary values against the simple bounds.
         let qb = sys.coord_bounds();

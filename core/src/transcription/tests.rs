@@ -6,7 +6,7 @@ use crate::fd_check::{TestPoints, check_nlp};
 use crate::nlp::Nlp;
 use crate::system::Problem;
 
-use super::{Dmoc, FreeTime, Guess, Spec};
+use super::{Dmoc, FreeTime, Guess, Spec, Units};
 
 crate::problem! {
     /// A planar body on a spring with a pendulum arm: midpoint cost and
@@ -59,6 +59,7 @@ fn spec(end_velocity: bool, free: bool, output: bool) -> Spec {
             Vec::new()
         },
         fixed_controls: vec![None, None],
+        units: None,
     }
 }
 
@@ -108,6 +109,104 @@ fn only_a_free_step_gives_its_units_and_the_objective_gradient_cap() {
         free.objective_max_gradient(),
         Some(super::dmoc::FREE_STEP_OBJECTIVE_MAX_GRADIENT)
     );
+}
+
+fn units() -> Units {
+    Units {
+        time: 0.5,
+        coordinates: vec![2.0, 1.0],
+        controls: vec![3.0, 5.0],
+        energy: 7.0,
+        objective: 11.0,
+        outputs: vec![2.0, 4.0],
+        node_constraints: vec![13.0],
+        midpoint_constraints: vec![17.0],
+    }
+}
+
+#[test]
+fn every_row_and_variable_gets_the_unit_of_its_kind() {
+    let sys = Everything::with_params(&[]).unwrap();
+    let mut s = spec(true, true, true);
+    s.units = Some(units());
+    let nlp = Dmoc::new(&sys, s).unwrap();
+    let u = nlp.nlp_units().expect("units");
+    let l = nlp.layout();
+    assert_eq!(u.objective, 11.0);
+    for k in 0..l.nodes {
+        assert_eq!(
+            l.q(k).map(|j| u.variables[j]).collect::<Vec<_>>(),
+            [2.0, 1.0]
+        );
+        assert_eq!(
+            l.u(k).map(|j| u.variables[j]).collect::<Vec<_>>(),
+            [3.0, 5.0]
+        );
+        // DEL rows are momenta: energy · time / coordinate (with the end
+        // velocity prescribed, at the last node too).
+        let del = l.del_rows(k).expect("DEL rows at every node");
+        assert_eq!(
+            del.map(|i| u.constraints[i]).collect::<Vec<_>>(),
+            [1.75, 3.5]
+        );
+        assert_eq!(
+            l.node_constraint_rows(k)
+                .map(|i| u.constraints[i])
+                .collect::<Vec<_>>(),
+            [13.0]
+        );
+        if k + 1 < l.nodes {
+            assert_eq!(
+                l.midpoint_constraint_rows(k)
+                    .map(|i| u.constraints[i])
+                    .collect::<Vec<_>>(),
+                [17.0]
+            );
+        }
+    }
+    let v = l.end_velocity().expect("q̇_F variables");
+    assert_eq!(v.map(|j| u.variables[j]).collect::<Vec<_>>(), [4.0, 2.0]);
+    assert_eq!(u.variables[l.h().expect("free step")], 0.5);
+    assert_eq!(
+        l.output_rows()
+            .map(|i| u.constraints[i])
+            .collect::<Vec<_>>(),
+        [2.0, 4.0]
+    );
+    // h keeps its nominal magnitude T / (N − 1); every other variable is at
+    // its unit, which the solver sees as 1.
+    let scales = nlp.variable_scales().expect("a free step");
+    for (j, s) in scales.iter().enumerate() {
+        let want = if Some(j) == l.h() {
+            1.2 / 5.0
+        } else {
+            u.variables[j]
+        };
+        assert_eq!(*s, want, "variable {j}");
+    }
+    let mut plain = spec(true, true, true);
+    plain.units = None;
+    assert_eq!(Dmoc::new(&sys, plain).unwrap().nlp_units(), None);
+}
+
+#[test]
+fn units_of_the_wrong_number_or_not_positive_are_errors_naming_them() {
+    let sys = Everything::with_params(&[]).unwrap();
+    let err = |edit: &dyn Fn(&mut Units)| {
+        let mut s = spec(false, false, true);
+        let mut u = units();
+        edit(&mut u);
+        s.units = Some(u);
+        Dmoc::new(&sys, s).map(|_| ()).unwrap_err().to_string()
+    };
+    assert!(err(&|u| u.coordinates.pop().map(|_| ()).unwrap_or(())).contains("coordinate units"));
+    assert!(err(&|u| u.outputs.push(1.0)).contains("output units"));
+    assert!(err(&|u| u.midpoint_constraints.clear()).contains("midpoint constraint units"));
+    let zero = err(&|u| u.controls[1] = 0.0);
+    assert!(zero.contains("control 1 unit must be positive"), "{zero}");
+    let nan = err(&|u| u.energy = f64::NAN);
+    assert!(nan.contains("energy unit"), "{nan}");
+    assert!(err(&|u| u.time = -1.0).contains("time unit"));
 }
 
 #[test]

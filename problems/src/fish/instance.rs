@@ -34,6 +34,7 @@ use dmoc_core::system::ParamOverride;
 use dmoc_core::transcription::Spec;
 
 use super::body::Body;
+use super::units::FishUnits;
 
 /// The reference instance of spec §7, embedded as `dmoc fish strike`'s default.
 pub const REFERENCE_INSTANCE: &str = include_str!("reference.toml");
@@ -354,6 +355,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
             None => Vec::new(),
         },
         fixed_controls: actuation.fixed_controls(),
+        units: FishUnits::of(&body, duration).spec_units(if nose.is_some() { 3 } else { 0 }),
     };
     Ok(FishInstance {
         body,

@@ -6,12 +6,14 @@
 //! - [`instance`]: the fish instance schema and the reference instance (§7);
 //! - [`reachability`]: what a strike without a body force cannot reach;
 //! - [`solve`]: initial guesses, the default multistart, and the result record;
+//! - [`units`]: the units a strike is solved in (a fish of ordinary size);
 //! - [`validation`]: the discretization checks of §6.
 pub mod body;
 pub mod instance;
 pub mod reachability;
 pub mod solve;
 pub mod strike;
+pub mod units;
 pub mod validation;
 pub mod variants;
 

@@ -35,6 +35,7 @@ use dmoc_core::transcription::{Dmoc, Guess, Layout, TranscriptionError};
 use rayon::prelude::*;
 
 use super::instance::{Actuation, FishInstance, Variant};
+use super::units::FishUnits;
 use super::{FishFixedVelocity, FishHeadOnly, FishStrike, FishTimeFree};
 
 /// Index of the pitch `θ` among the coordinates.
@@ -275,6 +276,9 @@ pub struct StrikeResult {
     pub pitch_bound_active: bool,
     /// Things a user should know (under-resolution, pitch bound).
     pub warnings: Vec<String>,
+    /// The length and time units the solver worked in, when not centimetres
+    /// and seconds ([`super::units`]); every figure above is in cm and s.
+    pub solver_units: Option<FishUnits>,
     /// The rounds of basin hopping after the multistart, if any (on the
     /// coarse grid of a continuation, whose `starts` are its refinements,
     /// and on a grid whose refinements all ended and whose starts were solved).
@@ -357,8 +361,10 @@ fn bumped_start(
 ) -> NamedStart {
     let end = guess_end(inst);
     let mut x = nlp.guess(shape, Some(&end));
+    // Amplitudes in the spec's units: a heave of 1 is one length unit.
+    let units = inst.spec.units.as_ref();
     for &(c, a) in bumps {
-        nlp.add_sine(&mut x, c, 1, a);
+        nlp.add_sine(&mut x, c, 1, a * units.map_or(1.0, |u| u.coordinates[c]));
     }
     if !bumps.is_empty() {
         nlp.clamp(&mut x);
@@ -919,6 +925,10 @@ fn record(
         total_seconds,
         pitch_bound_active,
         warnings,
+        solver_units: inst.spec.units.as_ref().map(|u| FishUnits {
+            length: u.coordinates[0],
+            time: u.time,
+        }),
         hop_rounds: Vec::new(),
         hops: 0,
         resolution: None,

@@ -487,13 +487,16 @@ impl Solver {
                 && current.theta - step.linearized_violation <= 1e-8 * current.theta;
             if (nu > settings.max_penalty || stalled_elastic)
                 && infeasibility_test.due(iteration, current.theta)
-                && infeasibility_test.record(infeasible_stationary(
-                    &model,
-                    &pt,
-                    current.theta,
-                    settings.constraint_tol,
-                    1e-6,
-                ))
+                && infeasibility_test.record(
+                    !step_reduces_violation(&model, &pt, &step.d, current.theta, 1e-6)
+                        && infeasible_stationary(
+                            &model,
+                            &pt,
+                            current.theta,
+                            settings.constraint_tol,
+                            1e-6,
+                        ),
+                )
             {
                 break (
                     Status::LocallyInfeasible,
@@ -843,6 +846,25 @@ impl InfeasibilityTest {
     }
 }
 
+/// Whether the step `d` shows that `pt` is no stationary point of the
+/// violation `theta`: within the bounds and the trust region of
+/// [`infeasible_stationary`], it reduces the linearized violation by more
+/// than `slack`, so that test's LP can do no worse and need not run.
+///
+/// The LP costs about twenty SQP iterations of a fish strike, and a penalty
+/// above its cap asks for it while the working-set steps still satisfy the
+/// linearized equalities: on the `eua` variant file, 80 of the default
+/// multistart's 112 clarabel solves were these tests, all negative
+/// (BENCHMARKS.md, "The infeasibility test's witness").
+fn step_reduces_violation(model: &Model, pt: &Point, d: &[f64], theta: f64, slack: f64) -> bool {
+    let radius = 1.0 + pt.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let inside = (0..model.n).all(|j| {
+        let x = pt.x[j] + d[j];
+        d[j].abs() <= radius && x >= model.x_lo[j] && x <= model.x_hi[j]
+    });
+    inside && step::linearized_violation(model, pt, d) < theta * (1.0 - slack)
+}
+
 fn infeasible_stationary(
     model: &Model,
     pt: &Point,
@@ -1124,6 +1146,86 @@ mod tests {
         assert!(test.due(3, 1.5), "no longer halving and the wait is over");
         // A positive test is reported as such.
         assert!(test.record(true));
+    }
+
+    /// `min x0² + x1²` s.t. `x0 + x1 = 1`, `0 ≤ x0 ≤ 0.2`.
+    struct Line;
+
+    impl crate::nlp::dense::DenseProblem<2> for Line {
+        fn num_constraints(&self) -> usize {
+            1
+        }
+        fn objective<D: crate::Dual>(&self, x: &[crate::Real<D>; 2]) -> crate::Real<D> {
+            x[0] * x[0] + x[1] * x[1]
+        }
+        fn constraints<D: crate::Dual>(&self, x: &[crate::Real<D>; 2], c: &mut [crate::Real<D>]) {
+            c[0] = x[0] + x[1] - 1.0;
+        }
+        fn bounds(&self) -> crate::nlp::Bounds {
+            crate::nlp::Bounds {
+                x_lo: vec![0.0, f64::NEG_INFINITY],
+                x_hi: vec![0.2, f64::INFINITY],
+                c_lo: vec![0.0],
+                c_hi: vec![0.0],
+            }
+        }
+    }
+
+    #[test]
+    fn a_step_is_a_witness_against_infeasibility_only_within_the_tests_region() {
+        let mut nlp = crate::nlp::dense::DenseNlp(Line);
+        let mut model = Model::new(&mut nlp).unwrap();
+        let mut pt = model.new_point(vec![0.0, 0.0]);
+        pt.f = model.eval_fc(&pt.x.clone(), &mut pt.c).unwrap();
+        model.eval_first_derivatives(&mut pt).unwrap();
+        let theta = model.violation(&pt.c).0;
+        assert_eq!(theta, 1.0);
+        // Within the bounds and the region (‖d‖∞ ≤ 1 + ‖x‖∞ = 1), reducing
+        // the linearized violation: a witness, and the LP agrees.
+        assert!(step_reduces_violation(
+            &model,
+            &pt,
+            &[0.2, 0.8],
+            theta,
+            1e-6
+        ));
+        assert!(step_reduces_violation(
+            &model,
+            &pt,
+            &[0.0, 0.5],
+            theta,
+            1e-6
+        ));
+        assert!(!infeasible_stationary(&model, &pt, theta, 1e-8, 1e-6));
+        // Outside a bound, outside the region, or reducing nothing: none.
+        assert!(!step_reduces_violation(
+            &model,
+            &pt,
+            &[0.3, 0.7],
+            theta,
+            1e-6
+        ));
+        assert!(!step_reduces_violation(
+            &model,
+            &pt,
+            &[0.2, 1.5],
+            theta,
+            1e-6
+        ));
+        assert!(!step_reduces_violation(
+            &model,
+            &pt,
+            &[0.0, 0.0],
+            theta,
+            1e-6
+        ));
+        assert!(!step_reduces_violation(
+            &model,
+            &pt,
+            &[0.0, 1e-7],
+            theta,
+            1e-6
+        ));
     }
 
     #[test]

@@ -399,7 +399,7 @@ fn working_set_of(model: &Model, pt: &Point, sol: &qp::QpSolution) -> WorkingSet
 }
 
 /// The ℓ1 violation of the linearized constraints at `x + d`.
-fn linearized_violation(model: &Model, pt: &Point, d: &[f64]) -> f64 {
+pub fn linearized_violation(model: &Model, pt: &Point, d: &[f64]) -> f64 {
     let mut jd = vec![0.0; model.m];
     model.jac_mul(&pt.jac, d, &mut jd);
     violation_along(model, pt, &jd)

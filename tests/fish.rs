@@ -1794,7 +1794,7 @@ fn similar(inst: &FishInstance, k: f64, s: f64) -> FishInstance {
         ft.weight *= k.powi(8) / s.powi(4);
     }
     let units = FishUnits { length: k, time: s };
-    sp.units = units.spec_units(sp.end_outputs.iter().map(|(_, t)| t.len()).sum());
+    sp.units = units.spec_units();
     a
 }
 
@@ -1988,4 +1988,57 @@ fn the_default_multistart_of_a_fish_ten_times_longer_finds_the_best_known() {
         "cost {}",
         r.best.cost
     );
+}
+
+/// The default multistart of a head-only strike sixteen times larger, in
+/// its units, is the same search: its seeds from full-terminal strikes (which
+/// drop the nose), its shaped, random and hopping starts all scale with the
+/// body, and it ends at the same optimum from the same start.
+#[test]
+fn the_default_multistart_of_a_similar_head_only_strike_is_the_same_search() {
+    let text = REFERENCE_INSTANCE.replace(
+        "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]",
+        "nose = [1.1, 1.5, 1.0]",
+    );
+    let b = instance::parse(&text, "head-only").unwrap();
+    let a = similar(&b, 16.0, 1.0);
+    let rb = solve_defaults_ending(&b, "head-only", &[Status::Optimal, Status::NumericalError]);
+    let ra = solve_defaults_ending(
+        &a,
+        "head-only × 16",
+        &[Status::Optimal, Status::NumericalError],
+    );
+    let c0 = 16f64.powi(8);
+    eprintln!(
+        "best {} from {} ({} of {}), in units {} from {} ({} of {})",
+        rb.best.objective,
+        rb.best_start,
+        rb.reached_best,
+        rb.starts.len(),
+        ra.best.objective / c0,
+        ra.best_start,
+        ra.reached_best,
+        ra.starts.len()
+    );
+    assert_eq!(
+        ra.solver_units,
+        Some(FishUnits {
+            length: 16.0,
+            time: 1.0
+        })
+    );
+    assert_eq!(rb.solver_units, None);
+    assert!((ra.best.objective / c0 - rb.best.objective).abs() <= 1e-9 * rb.best.objective);
+    assert_eq!(ra.best_start, rb.best_start);
+    assert_eq!(ra.starts.len(), rb.starts.len());
+    let names = |r: &StrikeResult| r.starts.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&ra), names(&rb));
+    for (x, y) in ra.final_nose.iter().zip(&rb.final_nose) {
+        assert!(
+            (x / 16.0 - y).abs() <= 1e-8,
+            "{:?} {:?}",
+            ra.final_nose,
+            rb.final_nose
+        );
+    }
 }

@@ -32,7 +32,7 @@
 //! # objective = 1.0
 //! # coordinates = { theta = 1.0 }   # by name, or an array in declaration order
 //! # controls = { tau = 1.0 }
-//! # outputs = { tip = 1.0 }     # one unit for every row of a prescribed output
+//! # outputs = { tip = 1.0 }     # by name: every row of the output
 //! # node_constraints = [1.0]    # in declaration order
 //! # midpoint_constraints = [1.0]
 //!
@@ -532,12 +532,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
         }
     };
     let units = match root.get("units") {
-        Some(v) => Some(parse_units(
-            &cx,
-            cx.table("[units]", v)?,
-            info,
-            &end_outputs,
-        )?),
+        Some(v) => Some(parse_units(&cx, cx.table("[units]", v)?, info)?),
         None => None,
     };
     let settings = parse_settings(&cx, section("solver")?)?;
@@ -562,12 +557,7 @@ pub fn parse(text: &str, info: &SystemInfo, origin: &str) -> Result<Instance, In
 }
 
 /// The `[units]` section: every unit positive, 1 where not given.
-fn parse_units(
-    cx: &Fields,
-    t: &Table,
-    info: &SystemInfo,
-    end_outputs: &[(String, Vec<f64>)],
-) -> Result<Units, InstanceError> {
+fn parse_units(cx: &Fields, t: &Table, info: &SystemInfo) -> Result<Units, InstanceError> {
     cx.only(
         "units",
         t,
@@ -612,15 +602,16 @@ fn parse_units(
     let node_names = constraint_names(info.node_constraints.len());
     let midpoint_names = constraint_names(info.midpoint_constraints.len());
     let output_names: Vec<&str> = info.outputs.iter().map(|o| o.name).collect();
-    let per_output = named("outputs", &output_names, "output")?;
-    let mut outputs = Vec::new();
-    for (name, target) in end_outputs {
-        let k = output_names
-            .iter()
-            .position(|n| n == name)
-            .expect("parsed outputs are the system's");
-        outputs.extend(std::iter::repeat_n(per_output[k], target.len()));
-    }
+    let outputs: Vec<(String, f64)> = match t.get("outputs") {
+        Some(v) => cx
+            .named_vector("[units] outputs", v, &output_names, "output")?
+            .into_iter()
+            .zip(&output_names)
+            .filter_map(|(u, n)| u.map(|u| (n, u)))
+            .map(|(n, u)| Ok((n.to_string(), positive(format!("[units] outputs.{n}"), u)?)))
+            .collect::<Result<_, InstanceError>>()?,
+        None => Vec::new(),
+    };
     Ok(Units {
         time: scalar("time")?,
         coordinates: named("coordinates", info.coords, "coordinate")?,
@@ -766,7 +757,7 @@ mod tests {
     }
 
     #[test]
-    fn units_are_one_unless_given_and_an_output_unit_covers_its_rows() {
+    fn units_are_one_unless_given_and_outputs_have_theirs_by_name() {
         assert_eq!(parse(GOOD, &INFO, "good.toml").unwrap().spec.units, None);
         let text = format!(
             "{GOOD}\n[units]\ntime = 0.5\nobjective = 8.0\ncoordinates = {{ x = 2.0 }}\noutputs = {{ tip = 4.0 }}\n"
@@ -784,7 +775,7 @@ mod tests {
                 controls: vec![1.0],
                 energy: 1.0,
                 objective: 8.0,
-                outputs: vec![4.0, 4.0],
+                outputs: vec![("tip".to_string(), 4.0)],
                 node_constraints: Vec::new(),
                 midpoint_constraints: Vec::new(),
             }

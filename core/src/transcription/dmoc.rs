@@ -192,7 +192,22 @@ impl<'a> Dmoc<'a> {
     /// The units of the variables and rows the solver works in, if the spec
     /// states units ([`super::Units`]).
     pub fn nlp_units(&self) -> Option<crate::in_units::NlpUnits> {
-        self.spec.units.as_ref().map(|u| self.layout.nlp_units(u))
+        let units = self.spec.units.as_ref()?;
+        // Every row of a prescribed output in that output's unit.
+        let rows: Vec<f64> = self
+            .spec
+            .end_outputs
+            .iter()
+            .flat_map(|(name, target)| {
+                let unit = units
+                    .outputs
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map_or(1.0, |(_, u)| *u);
+                std::iter::repeat_n(unit, target.len())
+            })
+            .collect();
+        Some(self.layout.nlp_units(units, &rows))
     }
 
     /// The step `h` at `x`.

@@ -264,10 +264,15 @@ impl Spec {
             return inconsistent("an end output is prescribed twice".into());
         }
         if let Some(units) = &self.units {
-            let output_rows: usize = self.end_outputs.iter().map(|(_, t)| t.len()).sum();
             len("coordinate units", units.coordinates.len(), n)?;
             len("control units", units.controls.len(), m)?;
-            len("output units", units.outputs.len(), output_rows)?;
+            if let Some((name, _)) = units
+                .outputs
+                .iter()
+                .find(|(name, _)| info.output_index(name).is_none())
+            {
+                return inconsistent(format!("{problem} has no output `{name}` to give a unit"));
+            }
             len(
                 "node constraint units",
                 units.node_constraints.len(),

@@ -118,7 +118,7 @@ fn units() -> Units {
         controls: vec![3.0, 5.0],
         energy: 7.0,
         objective: 11.0,
-        outputs: vec![2.0, 4.0],
+        outputs: vec![("tip".to_string(), 2.0)],
         node_constraints: vec![13.0],
         midpoint_constraints: vec![17.0],
     }
@@ -167,11 +167,12 @@ fn every_row_and_variable_gets_the_unit_of_its_kind() {
     let v = l.end_velocity().expect("q̇_F variables");
     assert_eq!(v.map(|j| u.variables[j]).collect::<Vec<_>>(), [4.0, 2.0]);
     assert_eq!(u.variables[l.h().expect("free step")], 0.5);
+    // Both rows of the output `tip` in its unit.
     assert_eq!(
         l.output_rows()
             .map(|i| u.constraints[i])
             .collect::<Vec<_>>(),
-        [2.0, 4.0]
+        [2.0, 2.0]
     );
     // h keeps its nominal magnitude T / (N − 1); every other variable is at
     // its unit, which the solver sees as 1.
@@ -200,7 +201,11 @@ fn units_of_the_wrong_number_or_not_positive_are_errors_naming_them() {
         Dmoc::new(&sys, s).map(|_| ()).unwrap_err().to_string()
     };
     assert!(err(&|u| u.coordinates.pop().map(|_| ()).unwrap_or(())).contains("coordinate units"));
-    assert!(err(&|u| u.outputs.push(1.0)).contains("output units"));
+    assert!(err(&|u| u.outputs.push(("nose".into(), 1.0))).contains("no output `nose`"));
+    // A unit for an output the spec does not prescribe is no error.
+    let mut s = spec(false, false, false);
+    s.units = Some(units());
+    assert!(Dmoc::new(&sys, s).unwrap().nlp_units().is_some());
     assert!(err(&|u| u.midpoint_constraints.clear()).contains("midpoint constraint units"));
     let zero = err(&|u| u.controls[1] = 0.0);
     assert!(zero.contains("control 1 unit must be positive"), "{zero}");

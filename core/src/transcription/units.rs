@@ -29,8 +29,9 @@ pub struct Units {
     pub energy: f64,
     /// The unit of the objective (`C_d` with the time term of a free horizon).
     pub objective: f64,
-    /// The unit of each prescribed output row, in the order of `end_outputs`.
-    pub outputs: Vec<f64>,
+    /// The unit of outputs of the problem file, by name (every row of a
+    /// prescribed one); an output not listed is in the solver's units.
+    pub outputs: Vec<(String, f64)>,
     /// The unit of each node constraint of the problem file.
     pub node_constraints: Vec<f64>,
     /// The unit of each midpoint constraint of the problem file.
@@ -48,7 +49,11 @@ impl Units {
         .into_iter()
         .chain(indexed("coordinate", &self.coordinates))
         .chain(indexed("control", &self.controls))
-        .chain(indexed("output row", &self.outputs))
+        .chain(
+            self.outputs
+                .iter()
+                .map(|(name, u)| (format!("output `{name}`"), *u)),
+        )
         .chain(indexed("node constraint", &self.node_constraints))
         .chain(indexed("midpoint constraint", &self.midpoint_constraints))
     }
@@ -62,8 +67,9 @@ fn indexed<'a>(what: &'a str, v: &'a [f64]) -> impl Iterator<Item = (String, f64
 
 impl Layout {
     /// The units of this layout's variables and rows in `units` (whose
-    /// vectors [`super::Spec::validate`] checked against the problem).
-    pub fn nlp_units(&self, units: &Units) -> NlpUnits {
+    /// vectors [`super::Spec::validate`] checked against the problem), with
+    /// `output_rows` the unit of every terminal output row.
+    pub fn nlp_units(&self, units: &Units, output_rows: &[f64]) -> NlpUnits {
         let (q, tau) = (&units.coordinates, units.time);
         let mut variables = vec![1.0; self.num_variables()];
         for k in 0..self.nodes {
@@ -103,7 +109,7 @@ impl Layout {
                 }
             }
         }
-        for (row, e) in self.output_rows().zip(&units.outputs) {
+        for (row, e) in self.output_rows().zip(output_rows) {
             constraints[row] = *e;
         }
         NlpUnits {

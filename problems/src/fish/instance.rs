@@ -355,7 +355,7 @@ pub fn parse(text: &str, origin: &str) -> Result<FishInstance, FishInstanceError
             None => Vec::new(),
         },
         fixed_controls: actuation.fixed_controls(),
-        units: FishUnits::of(&body, duration).spec_units(if nose.is_some() { 3 } else { 0 }),
+        units: FishUnits::of(&body, duration).spec_units(),
     };
     Ok(FishInstance {
         body,

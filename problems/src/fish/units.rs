@@ -56,11 +56,11 @@ impl FishUnits {
         self.length == 1.0 && self.time == 1.0
     }
 
-    /// The spec's units (`None` when [identity](Self::is_identity)), with
-    /// `output_rows` nose rows (a length each): positions in `k`, angles in
-    /// rad, forces in `k⁴/s²` and torques in `k⁵/s²` (mass `k³` at a fixed
-    /// density), the Lagrangian in `k⁵/s²`, the objective in `k⁸/s³`.
-    pub fn spec_units(&self, output_rows: usize) -> Option<Units> {
+    /// The spec's units (`None` when [identity](Self::is_identity)):
+    /// positions and the nose in `k`, angles in rad, forces in `k⁴/s²` and
+    /// torques in `k⁵/s²` (mass `k³` at a fixed density), the Lagrangian in
+    /// `k⁵/s²`, the objective in `k⁸/s³`.
+    pub fn spec_units(&self) -> Option<Units> {
         if self.is_identity() {
             return None;
         }
@@ -74,7 +74,7 @@ impl FishUnits {
             controls: vec![force, force, force, torque, torque, torque],
             energy: torque,
             objective: force * force * s,
-            outputs: vec![k; output_rows],
+            outputs: vec![("nose".to_string(), k)],
             node_constraints: Vec::new(),
             midpoint_constraints: Vec::new(),
         })
@@ -119,14 +119,14 @@ mod tests {
             for frames in [22.0, 66.0] {
                 let u = FishUnits::of(&body, frames / 60.0);
                 assert!(u.is_identity(), "{l:?}, {frames} frames: {u:?}");
-                assert!(u.spec_units(0).is_none());
+                assert!(u.spec_units().is_none());
             }
         }
         let big = Body::from_semi_axes([41.05, 3.99, 8.51]).unwrap();
         let u = FishUnits::of(&big, 0.6333e-3);
         assert_eq!((u.length, u.time), (8.0, 1.0 / 1024.0));
-        let units = u.spec_units(3).unwrap();
-        assert_eq!(units.outputs, vec![8.0; 3]);
+        let units = u.spec_units().unwrap();
+        assert_eq!(units.outputs, vec![("nose".to_string(), 8.0)]);
         assert_eq!(units.controls[0], 8f64.powi(4) * 1024f64.powi(2));
         assert_eq!(units.objective, 8f64.powi(8) * 1024f64.powi(3));
     }

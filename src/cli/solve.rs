@@ -221,6 +221,9 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     if result.status != Status::Optimal {
         say!("  {}", result.message);
     }
+    if inst.spec.units.is_some() {
+        say!("  solved in the units of the instance's [units]; every figure in its own units");
+    }
     if let Some(c) = &check {
         say!("  {} ({:.1} ms)", c.summary(), 1e3 * c.seconds);
     }

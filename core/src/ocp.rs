@@ -146,6 +146,12 @@ pub fn solve_with(
     // In the spec's units, if it states them (crate::in_units).
     let result = match nlp.nlp_units() {
         Some(units) => {
+            if solver.settings.verbose {
+                eprintln!(
+                    "in the spec's units (objective unit {:e}): the iteration log is in them",
+                    units.objective
+                );
+            }
             let in_units = units.start_in_units(&start);
             let result = solver.solve(&mut InUnits::new(&mut nlp, &units), &in_units)?;
             units.result_from_units(&mut nlp, result)?

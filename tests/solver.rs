@@ -998,6 +998,15 @@ fn in_the_units_of_its_row_the_round_off_floor_problem_is_solved() {
     for g in [2.0 * r.x[0], 4.0 * r.x[1]] {
         assert!((g + 1e13 * r.lambda[0]).abs() <= 1e-9, "{g} {:?}", r.lambda);
     }
+    // A start of the wrong length reaches the solver as it is, and is rejected.
+    let bad = units.start_in_units(&Start::cold(vec![0.1, 0.2, 0.3]));
+    assert_eq!(bad.x, [0.1, 0.2, 0.3]);
+    let r = solve(
+        &mut InUnits::new(&mut nlp, &units),
+        &bad,
+        &Settings::default(),
+    );
+    assert!(matches!(r, Err(SqpError::InvalidProblem(_))), "{r:?}");
 }
 
 /// The derivatives of an NLP in units are those of its values, by central

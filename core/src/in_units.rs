@@ -38,18 +38,22 @@ pub struct NlpUnits {
 
 impl NlpUnits {
     /// A start of the NLP in its own units, in these: `x / D`, and the
-    /// multipliers of `L = f + λᵀc + zᵀx` as `λ E / c₀` and `z D / c₀`.
+    /// multipliers of `L = f + λᵀc + zᵀx` as `λ E / c₀` and `z D / c₀`. A
+    /// vector of the wrong length is passed on as it is, for the solver to
+    /// reject by name.
     pub fn start_in_units(&self, s: &Start) -> Start {
         let (d, e, c0) = (&self.variables, &self.constraints, self.objective);
+        let map = |v: &[f64], u: &[f64], f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
+            if v.len() == u.len() {
+                v.iter().zip(u).map(|(v, u)| f(*v, *u)).collect()
+            } else {
+                v.to_vec()
+            }
+        };
         Start {
-            x: s.x.iter().zip(d).map(|(x, d)| x / d).collect(),
-            lambda: s
-                .lambda
-                .as_ref()
-                .map(|l| l.iter().zip(e).map(|(l, e)| l * e / c0).collect()),
-            z: s.z
-                .as_ref()
-                .map(|z| z.iter().zip(d).map(|(z, d)| z * d / c0).collect()),
+            x: map(&s.x, d, &|x, d| x / d),
+            lambda: s.lambda.as_ref().map(|l| map(l, e, &|l, e| l * e / c0)),
+            z: s.z.as_ref().map(|z| map(z, d, &|z, d| z * d / c0)),
         }
     }
 
@@ -83,13 +87,6 @@ impl NlpUnits {
             .map(|(&c, (&lo, &hi))| (lo - c).max(c - hi).max(0.0))
             .fold(0.0, f64::max);
         Ok(r)
-    }
-
-    /// Whether every unit is `1` (the NLP is already in these units).
-    pub fn is_identity(&self) -> bool {
-        self.objective == 1.0
-            && self.variables.iter().all(|&d| d == 1.0)
-            && self.constraints.iter().all(|&e| e == 1.0)
     }
 }
 

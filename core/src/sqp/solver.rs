@@ -1180,52 +1180,17 @@ mod tests {
         model.eval_first_derivatives(&mut pt).unwrap();
         let theta = model.violation(&pt.c).0;
         assert_eq!(theta, 1.0);
+        let witness = |d: &[f64]| step_reduces_violation(&model, &pt, d, theta, 1e-6);
         // Within the bounds and the region (‖d‖∞ ≤ 1 + ‖x‖∞ = 1), reducing
         // the linearized violation: a witness, and the LP agrees.
-        assert!(step_reduces_violation(
-            &model,
-            &pt,
-            &[0.2, 0.8],
-            theta,
-            1e-6
-        ));
-        assert!(step_reduces_violation(
-            &model,
-            &pt,
-            &[0.0, 0.5],
-            theta,
-            1e-6
-        ));
+        assert!(witness(&[0.2, 0.8]));
+        assert!(witness(&[0.0, 0.5]));
         assert!(!infeasible_stationary(&model, &pt, theta, 1e-8, 1e-6));
         // Outside a bound, outside the region, or reducing nothing: none.
-        assert!(!step_reduces_violation(
-            &model,
-            &pt,
-            &[0.3, 0.7],
-            theta,
-            1e-6
-        ));
-        assert!(!step_reduces_violation(
-            &model,
-            &pt,
-            &[0.2, 1.5],
-            theta,
-            1e-6
-        ));
-        assert!(!step_reduces_violation(
-            &model,
-            &pt,
-            &[0.0, 0.0],
-            theta,
-            1e-6
-        ));
-        assert!(!step_reduces_violation(
-            &model,
-            &pt,
-            &[0.0, 1e-7],
-            theta,
-            1e-6
-        ));
+        assert!(!witness(&[0.3, 0.7]));
+        assert!(!witness(&[0.2, 1.5]));
+        assert!(!witness(&[0.0, 0.0]));
+        assert!(!witness(&[0.0, 1e-7]));
     }
 
     #[test]

@@ -853,9 +853,9 @@ impl InfeasibilityTest {
 ///
 /// The LP costs about twenty SQP iterations of a fish strike, and a penalty
 /// above its cap asks for it while the working-set steps still satisfy the
-/// linearized equalities: on the `eua` variant file, 80 of the default
-/// multistart's 112 clarabel solves were these tests, all negative
-/// (BENCHMARKS.md, "The infeasibility test's witness").
+/// linearized equalities: on the `eua` variant file, 61 of the default
+/// multistart's 112 clarabel solves were these tests, all negative, and 7
+/// of them still run (BENCHMARKS.md, "The infeasibility test's witness").
 fn step_reduces_violation(model: &Model, pt: &Point, d: &[f64], theta: f64, slack: f64) -> bool {
     let radius = 1.0 + pt.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let inside = (0..model.n).all(|j| {

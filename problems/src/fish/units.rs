@@ -110,6 +110,13 @@ mod tests {
 
     #[test]
     fn the_reference_and_the_paper_ranges_are_solved_as_stated() {
+        // The constants are the embedded reference instance's.
+        let inst =
+            crate::fish::instance::parse(crate::fish::instance::REFERENCE_INSTANCE, "reference")
+                .unwrap();
+        assert_eq!(inst.body.semi_axes, REFERENCE_SEMI_AXES);
+        assert_eq!(inst.spec.duration, REFERENCE_DURATION);
+        assert_eq!(inst.spec.units, None);
         let reference = Body::from_semi_axes(REFERENCE_SEMI_AXES).unwrap();
         assert!(FishUnits::of(&reference, REFERENCE_DURATION).is_identity());
         // The paper's extremes: l1 ∈ [4.06, 5.05], l2 ∈ [0.39, 0.46],

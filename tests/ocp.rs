@@ -20,7 +20,7 @@
 //!    their costs converge at second order — and a refinement starts from
 //!    the coarse optimum resampled, with its multipliers.
 //!
-//! Run with `cargo test --release --test ocp -- --nocapture` to see the tables.
+//! Run with `cargo test --release --test integration ocp:: -- --nocapture` to see the tables.
 
 use dmoc::instance::{self, Instance};
 use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};

@@ -22,9 +22,8 @@
 //! 8. the verbose log runs;
 //! 9. a nonsingular KKT system is solved without regularization bias.
 //!
-//! Run with `cargo test --release --test solver -- --nocapture --test-threads=1`
-//! to see the tables; `HS=HS071 cargo test --release --test solver -- --ignored
-//! probe --nocapture` prints one problem's verbose log.
+//! Run with `cargo test --release --test integration solver:: -- --nocapture --test-threads=1`
+//! to see the tables.
 
 mod hs;
 

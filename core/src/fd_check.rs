@@ -133,6 +133,8 @@ pub fn check_system(sys: &dyn System, points: usize, seed: u64, rtol: f64) -> Ve
     let info = sys.info();
     let (n, m) = (info.nq(), info.nu());
     let mut rng = TestPoints::new(seed);
+    // Multipliers for the contracted force Hessian, from a stream of their own.
+    let mut mu_rng = TestPoints::new(seed ^ 0x6d75);
     let mut out = Vec::new();
     for _ in 0..points {
         let q = rng.vector(n, -1.0, 1.0);
@@ -217,6 +219,32 @@ pub fn check_system(sys: &dyn System, points: usize, seed: u64, rtol: f64) -> Ve
             "forces Hessians, fast vs generic",
             &fa.hess,
             &fb.hess,
+            1e-12,
+            &mut out,
+        );
+        // The contraction the NLP Hessian takes: Σ_i μ_i ∇²Q_i.
+        let d = n + m;
+        let mu = mu_rng.vector(n, -1.0, 1.0);
+        let mut want = vec![0.0; d * d];
+        for (i, &mu_i) in mu.iter().enumerate() {
+            for (w, &h) in want.iter_mut().zip(fa.hess_block(i)) {
+                *w += mu_i * h;
+            }
+        }
+        let (mut fc, mut got) = (VectorJet::new(n, d), vec![0.0; d * d]);
+        sys.forces_jet_contracted(&x, &mu, &mut fc, &mut got);
+        compare("forces, contracted Hessian", &got, &want, 1e-12, &mut out);
+        compare(
+            "forces, contracted path's Q",
+            &fc.value,
+            &fa.value,
+            1e-12,
+            &mut out,
+        );
+        compare(
+            "forces, contracted path's ∂Q",
+            &fc.jac,
+            &fa.jac,
             1e-12,
             &mut out,
         );

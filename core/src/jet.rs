@@ -93,21 +93,25 @@ pub struct VectorJet {
     pub value: Vec<f64>,
     /// ∂f/∂x (m × n, row-major).
     pub jac: Vec<f64>,
-    /// ∂²f_i/∂x² (m blocks of n × n, row-major).
+    /// ∂²f_i/∂x² (m blocks of n × n, row-major; empty until first filled).
     pub hess: Vec<f64>,
-    /// D³f_i[w] (m blocks of n × n); only filled by [`vector_jet3`].
+    /// D³f_i[w] (m blocks of n × n); only filled by [`vector_jet3`] (empty until then).
     pub third: Vec<f64>,
     n: usize,
 }
 
 impl VectorJet {
     /// A zeroed jet with `m` outputs over `n` variables.
+    ///
+    /// The `m n²` Hessian and third-derivative entries are allocated when a
+    /// kernel first fills them (a jet never taken to second order, such as
+    /// the forces of an input matrix in a transcription, does without).
     pub fn new(m: usize, n: usize) -> Self {
         VectorJet {
             value: vec![0.0; m],
             jac: vec![0.0; m * n],
-            hess: vec![0.0; m * n * n],
-            third: vec![0.0; m * n * n],
+            hess: Vec::new(),
+            third: Vec::new(),
             n,
         }
     }
@@ -137,8 +141,8 @@ impl VectorJet {
     pub fn zero(&mut self) {
         self.value.fill(0.0);
         self.jac.fill(0.0);
-        self.hess.fill(0.0);
-        self.third.fill(0.0);
+        self.zero_hess();
+        self.zero_third();
     }
     /// Sets to zero what a jet of `order` holds.
     pub fn clear(&mut self, order: Order) {
@@ -147,8 +151,20 @@ impl VectorJet {
             self.jac.fill(0.0);
         }
         if order >= Order::Hessian {
-            self.hess.fill(0.0);
+            self.zero_hess();
         }
+    }
+    /// The Hessians, allocated if need be, set to zero.
+    fn zero_hess(&mut self) {
+        let len = self.value.len() * self.n * self.n;
+        self.hess.clear();
+        self.hess.resize(len, 0.0);
+    }
+    /// The contracted third derivatives, allocated if need be, set to zero.
+    fn zero_third(&mut self) {
+        let len = self.value.len() * self.n * self.n;
+        self.third.clear();
+        self.third.resize(len, 0.0);
     }
 }
 
@@ -352,7 +368,7 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
     let m = out.outputs();
     debug_assert_eq!(out.dim(), n);
     out.clear(Order::Hessian);
-    out.third.fill(0.0);
+    out.zero_third();
     let seed = |a: usize, i: usize| {
         Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
     };

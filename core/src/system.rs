@@ -179,6 +179,24 @@ pub trait System: Send + Sync {
     fn forces_jet_reference(&self, x: &[f64], order: Order, out: &mut VectorJet) {
         self.forces_jet(x, order, out)
     }
+    /// `Q` and `∂Q` at `x = (q, u)` into `out` (at least [`Order::Gradient`]),
+    /// and `Σ_i μ_i ∇²Q_i` added to `hess` ((n + m) × (n + m), row-major):
+    /// the forces' share of the NLP Hessian. By default from the `n`
+    /// Hessians of [`System::forces_jet`]; an input matrix contracts without
+    /// them ([`crate::forces::input_matrix_jet_contracted`]), bit for bit the same.
+    fn forces_jet_contracted(&self, x: &[f64], mu: &[f64], out: &mut VectorJet, hess: &mut [f64]) {
+        self.forces_jet(x, Order::Hessian, out);
+        let d = x.len();
+        for (i, &mu_i) in mu.iter().enumerate() {
+            if mu_i == 0.0 {
+                continue;
+            }
+            for (h, &q) in hess.iter_mut().zip(out.hess_block(i)) {
+                *h += mu_i * q;
+            }
+        }
+        debug_assert_eq!(hess.len(), d * d);
+    }
     /// Jet of the node cost `K(q, u)` over `(q, u)` (zero if none is declared).
     fn node_cost_jet(&self, x: &[f64], order: Order, out: &mut ScalarJet);
     /// Jet of the midpoint cost over `(q̄, q̇̄)` (zero if none is declared).

@@ -242,6 +242,7 @@ fn variant(k: &TokenStream, file: &ProblemFile, base: &syn::Path) -> syn::Result
                 self.0.lagrangian_jet_reference(y, order, w, out)
             }
             fn forces_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) { self.0.forces_jet(x, order, out) }
+            fn forces_jet_contracted(&self, x: &[f64], mu: &[f64], out: &mut #k::jet::VectorJet, hess: &mut [f64]) { self.0.forces_jet_contracted(x, mu, out, hess) }
             fn forces_jet_reference(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) { self.0.forces_jet_reference(x, order, out) }
             fn node_cost_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::ScalarJet) { self.0.node_cost_jet(x, order, out) }
             fn midpoint_cost_jet(&self, y: &[f64], order: #k::jet::Order, out: &mut #k::jet::ScalarJet) { self.0.midpoint_cost_jet(y, order, out) }
@@ -725,6 +726,26 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         ));
     }
     let input_matrix_form = file.input_matrix.is_some();
+    // `B(q)` flattened row-major, the kernel the input-matrix jets differentiate.
+    let b_kernel = format_ident!("__{}InputMatrix", name);
+    let input_matrix_kernel = if input_matrix_form {
+        quote! {
+            #[doc(hidden)]
+            struct #b_kernel<'a>(&'a #name);
+            impl #k::jet::VectorFn for #b_kernel<'_> {
+                fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
+                    let b = self.0.input_matrix(&#coords_ty::from_slice(x));
+                    for i in 0..#n {
+                        for j in 0..#m {
+                            out[i * #m + j] = b[i][j];
+                        }
+                    }
+                }
+            }
+        }
+    } else {
+        TokenStream::new()
+    };
     let (forces_fn, forces_jet) = if let Some(b) = &file.input_matrix {
         if m == 0 {
             return Err(syn::Error::new(
@@ -756,18 +777,10 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
             },
             quote! {
                 fn forces_jet(&self, x: &[f64], order: #k::jet::Order, out: &mut #k::jet::VectorJet) {
-                    struct __B<'a>(&'a #name);
-                    impl #k::jet::VectorFn for __B<'_> {
-                        fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
-                            let b = self.0.input_matrix(&#coords_ty::from_slice(x));
-                            for i in 0..#n {
-                                for j in 0..#m {
-                                    out[i * #m + j] = b[i][j];
-                                }
-                            }
-                        }
-                    }
-                    #k::forces::input_matrix_jet::<#kb, #nm, _>(&__B(self), &#blist, #n, x, order, out)
+                    #k::forces::input_matrix_jet::<#kb, #nm, _>(&#b_kernel(self), &#blist, #n, x, order, out)
+                }
+                fn forces_jet_contracted(&self, x: &[f64], mu: &[f64], out: &mut #k::jet::VectorJet, hess: &mut [f64]) {
+                    #k::forces::input_matrix_jet_contracted::<#kb, #nm, _>(&#b_kernel(self), &#blist, #n, x, mu, out, hess)
                 }
                 #forces_reference
             },
@@ -1284,6 +1297,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
         }
 
         #general_lagrangian_kernel
+        #input_matrix_kernel
 
         impl #k::system::System for #name {
             fn info(&self) -> &'static #k::system::SystemInfo {

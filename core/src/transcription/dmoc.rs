@@ -45,6 +45,10 @@ pub const FREE_STEP_OBJECTIVE_MAX_GRADIENT: f64 = 1e4;
 /// Jets at one node.
 struct NodeWork {
     forces: VectorJet,
+    /// `μ_j = (h/4) Σ_r c_rj λ_r` over the DEL rows `r` touching this node (n).
+    force_mu: Vec<f64>,
+    /// `Σ_i μ_i ∇²Q_i` over `(q_j, u_j)` ((n + m)², row-major).
+    force_hess: Vec<f64>,
     cost: ScalarJet,
     constraints: VectorJet,
 }
@@ -142,6 +146,8 @@ impl<'a> Dmoc<'a> {
         let nodes = (0..spec.nodes)
             .map(|_| NodeWork {
                 forces: VectorJet::new(n, n + m),
+                force_mu: vec![0.0; n],
+                force_hess: vec![0.0; (n + m) * (n + m)],
                 cost: ScalarJet::new(n + m),
                 constraints: VectorJet::new(layout.node_constraints, n + m),
             })
@@ -304,7 +310,24 @@ impl<'a> Dmoc<'a> {
         };
         let node = |(k, nw): (usize, &mut NodeWork)| {
             let xk = &x[k * w..(k + 1) * w];
-            sys.forces_jet(xk, node_order, &mut nw.forces);
+            match lambda {
+                Some(lambda) => {
+                    // μ_k = (h/4) Σ_r c_rk λ_r over the DEL rows touching node k (A13, A16).
+                    let mu = &mut nw.force_mu;
+                    mu.fill(0.0);
+                    for r in k.saturating_sub(1)..=(k + 1).min(l.nodes - 1) {
+                        if let Some(rows) = l.del_rows(r) {
+                            let wgt = 0.25 * h * l.force_weight(r, k);
+                            for i in 0..n {
+                                mu[i] += wgt * lambda[rows.start + i];
+                            }
+                        }
+                    }
+                    nw.force_hess.fill(0.0);
+                    sys.forces_jet_contracted(xk, mu, &mut nw.forces, &mut nw.force_hess);
+                }
+                None => sys.forces_jet(xk, node_order, &mut nw.forces),
+            }
             sys.node_cost_jet(xk, node_order, &mut nw.cost);
             if l.node_constraints > 0 {
                 sys.node_constraints_jet(xk, node_order, &mut nw.constraints);
@@ -646,31 +669,23 @@ impl<'a> Dmoc<'a> {
         // Node blocks over (q_j, u_j, h).
         let s = n + m + ft;
         let d = n + m;
-        let mut mu = vec![0.0; n];
         for (j, nw) in self.nodes.iter().enumerate() {
             let block = &mut hess[pos..pos + s * s];
             block.fill(0.0);
-            // μ_j = (h/4) Σ_r c_rj λ_r over the DEL rows touching node j.
-            mu.fill(0.0);
-            for r in j.saturating_sub(1)..=(j + 1).min(last) {
-                if let Some(rows) = l.del_rows(r) {
-                    let wgt = 0.25 * h * l.force_weight(r, j);
-                    for i in 0..n {
-                        mu[i] += wgt * lambda[rows.start + i];
-                    }
+            // The forces: Σ_i μ_i ∇²Q_i (made with the jets), and with a free
+            // step Σ_i (μ_i / h) ∂Q_i (the forces' weight is linear in h).
+            for a in 0..d {
+                for b in 0..d {
+                    block[a * s + b] += nw.force_hess[a * d + b];
                 }
             }
-            for i in 0..n {
-                if mu[i] == 0.0 {
-                    continue;
-                }
-                let hb = nw.forces.hess_block(i);
-                for a in 0..d {
-                    for b in 0..d {
-                        block[a * s + b] += mu[i] * hb[a * d + b];
+            if ft == 1 {
+                for (i, &mu) in nw.force_mu.iter().enumerate() {
+                    if mu == 0.0 {
+                        continue;
                     }
-                    if ft == 1 {
-                        let v = mu[i] / h * nw.forces.jac(i, a);
+                    for a in 0..d {
+                        let v = mu / h * nw.forces.jac(i, a);
                         block[a * s + d] += v;
                         block[d * s + a] += v;
                     }

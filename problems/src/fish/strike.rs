@@ -159,6 +159,49 @@ mod tests {
         );
     }
 
+    /// `Σ_i μ_i ∇²Q_i` from the input matrix's own contraction is bit for
+    /// bit the contraction of its `n` Hessians (the default of
+    /// `System::forces_jet_contracted`, which the general forces take).
+    #[test]
+    fn contracted_force_hessians_match_the_full_ones() {
+        let fast = FishStrike::with_params(&[]).unwrap();
+        let general = FishGeneral::with_params(&[]).unwrap();
+        let mut rng = TestPoints::new(5);
+        let mut bad = Vec::new();
+        for trial in 0..10 {
+            let x = rng.vector(12, -1.2, 1.2);
+            let mut mu = rng.vector(6, -2.0, 2.0);
+            if trial % 3 == 0 {
+                mu[trial % 6] = 0.0;
+            }
+            let mut full = VectorJet::new(6, 12);
+            fast.forces_jet(&x, Order::Hessian, &mut full);
+            let mut expected = vec![0.0; 144];
+            for (i, &m) in mu.iter().enumerate() {
+                if m != 0.0 {
+                    for (e, &h) in expected.iter_mut().zip(full.hess_block(i)) {
+                        *e += m * h;
+                    }
+                }
+            }
+            let (mut jet, mut hess) = (VectorJet::new(6, 12), vec![0.0; 144]);
+            fast.forces_jet_contracted(&x, &mu, &mut jet, &mut hess);
+            assert_eq!(hess, expected, "trial {trial}: not the same bits");
+            assert_eq!(jet.value, full.value);
+            assert_eq!(jet.jac, full.jac);
+            let (mut gjet, mut ghess) = (VectorJet::new(6, 12), vec![0.0; 144]);
+            general.forces_jet_contracted(&x, &mu, &mut gjet, &mut ghess);
+            compare("Σ μ_i ∇²Q_i", &hess, &ghess, 1e-13, &mut bad);
+            compare("∂Q", &jet.jac, &gjet.jac, 1e-13, &mut bad);
+        }
+        assert!(
+            bad.is_empty(),
+            "{} mismatches, first: {}",
+            bad.len(),
+            bad[0]
+        );
+    }
+
     #[test]
     fn derived_parameters_come_from_the_body() {
         let fish = FishStrike::with_params(&[("l1".into(), 5.0)]).unwrap();

@@ -903,6 +903,15 @@ impl Nlp for Dmoc<'_> {
         let need_d =
             request.gradient.is_some() || request.jacobian.is_some() || request.hessian.is_some();
         let lambda = request.hessian.as_ref().map(|(_, l, _)| *l);
+        if let Some(l) = lambda
+            && l.len() != self.layout.num_constraints()
+        {
+            return Err(EvalError::Failed(format!(
+                "expected {} constraint multipliers for the Hessian, got {}",
+                self.layout.num_constraints(),
+                l.len()
+            )));
+        }
         self.evaluate_jets(x, h, need_d, lambda);
         if let Some(f) = request.objective {
             let mut v = self.cost_value(h);

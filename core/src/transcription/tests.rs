@@ -253,3 +253,28 @@ fn inconsistent_data_are_errors_naming_the_problem() {
             .contains("outside the duration bounds")
     );
 }
+
+#[test]
+fn hessian_multipliers_of_the_wrong_length_are_an_error_naming_both_lengths() {
+    let sys = Everything::with_params(&[]).unwrap();
+    let mut nlp = Dmoc::new(&sys, spec(false, false, false)).unwrap();
+    let x = nlp.guess(Guess::Linear, None);
+    let m = nlp.num_constraints();
+    let mut hess = vec![0.0; nlp.structure().hessian_len()];
+    let lambda = vec![1.0; m - 1];
+    let err = nlp
+        .eval(
+            &x,
+            crate::nlp::Request {
+                hessian: Some((1.0, &lambda, &mut hess)),
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&format!("expected {m} constraint multipliers"))
+            && err.contains(&format!("got {}", m - 1)),
+        "{err}"
+    );
+}

@@ -2042,3 +2042,85 @@ fn the_default_multistart_of_a_similar_head_only_strike_is_the_same_search() {
         );
     }
 }
+
+/// Every variant's transcription gives its values by the same arithmetic at
+/// every order: an evaluation with all derivatives has the objective and the
+/// constraints of a values-only one to the bit. The SQP's speculative
+/// derivatives (`Settings::speculative_derivatives`) take the values of an
+/// accepted trial point from such an evaluation; the iterates stay the same
+/// only because of this.
+#[test]
+fn values_are_the_same_bits_with_and_without_derivatives() {
+    let end = "q = [-3.0, 1.5, 1.0, 0.6, 0.0, 0.1]";
+    let texts = [
+        ("strike", REFERENCE_INSTANCE.to_string()),
+        (
+            "fixed velocity",
+            REFERENCE_INSTANCE.replace(
+                end,
+                &format!("{end}\nqdot = [-2.0, 0.3, 0.0, 0.1, 0.0, 0.0]"),
+            ),
+        ),
+        (
+            "head-only",
+            REFERENCE_INSTANCE.replace(end, "nose = [1.1, 1.5, 1.0]"),
+        ),
+        ("time-free eua", TIME_FREE_EUA.to_string()),
+    ];
+    let mut rng = dmoc::random::Xorshift::new(20261218);
+    for (label, text) in texts {
+        let inst = instance::parse(&text, label).unwrap();
+        let sys = solve::build_system(&inst).unwrap();
+        let mut nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+        let (n, m) = (nlp.num_variables(), nlp.num_constraints());
+        let structure = nlp.structure();
+        let line = nlp.guess(Guess::Linear, None);
+        for trial in 0..3 {
+            // The straight line, bent a little, with random multipliers.
+            let x: Vec<f64> = line
+                .iter()
+                .map(|v| v + rng.uniform(-0.025, 0.025) * (1.0 + v.abs()))
+                .collect();
+            let lambda: Vec<f64> = (0..m).map(|_| rng.uniform(-0.5, 0.5)).collect();
+            let (mut f0, mut c0) = (0.0, vec![0.0; m]);
+            nlp.eval(
+                &x,
+                Request {
+                    objective: Some(&mut f0),
+                    constraints: Some(&mut c0),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let (mut f1, mut c1) = (0.0, vec![0.0; m]);
+            let mut g = vec![0.0; n];
+            let mut jac = vec![0.0; structure.jacobian_len()];
+            let mut hess = vec![0.0; structure.hessian_len()];
+            nlp.eval(
+                &x,
+                Request {
+                    objective: Some(&mut f1),
+                    constraints: Some(&mut c1),
+                    gradient: Some(&mut g),
+                    jacobian: Some(&mut jac),
+                    hessian: Some((0.7, &lambda, &mut hess)),
+                },
+            )
+            .unwrap();
+            assert_eq!(
+                f0.to_bits(),
+                f1.to_bits(),
+                "{label} {trial}: objective {f0} vs {f1}"
+            );
+            for i in 0..m {
+                assert_eq!(
+                    c0[i].to_bits(),
+                    c1[i].to_bits(),
+                    "{label} {trial}: constraint {i}: {} vs {}",
+                    c0[i],
+                    c1[i]
+                );
+            }
+        }
+    }
+}

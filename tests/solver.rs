@@ -815,6 +815,106 @@ fn two_solves_give_the_same_bits() {
     }
 }
 
+/// An NLP that counts its evaluations and those that ask for derivatives.
+struct Counting {
+    inner: Box<dyn Nlp>,
+    evaluations: usize,
+    with_derivatives: usize,
+}
+
+impl Nlp for Counting {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn bounds(&self) -> Bounds {
+        self.inner.bounds()
+    }
+    fn structure(&self) -> dmoc::nlp::Structure {
+        self.inner.structure()
+    }
+    fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError> {
+        self.evaluations += 1;
+        if request.gradient.is_some() || request.jacobian.is_some() || request.hessian.is_some() {
+            self.with_derivatives += 1;
+        }
+        self.inner.eval(x, request)
+    }
+    fn variable_scales(&self) -> Option<Vec<f64>> {
+        self.inner.variable_scales()
+    }
+    fn objective_max_gradient(&self) -> Option<f64> {
+        self.inner.objective_max_gradient()
+    }
+}
+
+/// Derivatives evaluated with the values of a likely full step
+/// (`Settings::speculative_derivatives`) save evaluations and change no bit
+/// of any iterate: every Hock–Schittkowski problem ends at the same `x`, `λ`,
+/// `z` and iteration count with and without, and the problems solved in a
+/// few Newton steps take fewer evaluations in all.
+#[test]
+fn speculative_derivatives_change_no_bits_and_save_evaluations() {
+    let mut cases = hs::hock_schittkowski();
+    cases.push(hs::hs013());
+    cases.extend(hs::extra());
+    let (mut hits, mut misses) = (0usize, 0usize);
+    for case in &cases {
+        let run = |speculative: bool| {
+            let mut nlp = Counting {
+                inner: (case.nlp)(),
+                evaluations: 0,
+                with_derivatives: 0,
+            };
+            let settings = Settings {
+                speculative_derivatives: speculative,
+                ..Settings::default()
+            };
+            let r = solve(&mut nlp, &Start::cold(case.x0.clone()), &settings);
+            (r, nlp.evaluations, nlp.with_derivatives)
+        };
+        let (with, n_with, d_with) = run(true);
+        let (without, n_without, d_without) = run(false);
+        let (Ok(with), Ok(without)) = (with, without) else {
+            panic!("{}: a solve did not start", case.name);
+        };
+        assert_eq!(with.status, without.status, "{}", case.name);
+        assert_eq!(with.iterations, without.iterations, "{}", case.name);
+        assert_eq!(bits(&with.x), bits(&without.x), "{}: x", case.name);
+        assert_eq!(
+            bits(&with.lambda),
+            bits(&without.lambda),
+            "{}: λ",
+            case.name
+        );
+        assert_eq!(bits(&with.z), bits(&without.z), "{}: z", case.name);
+        assert_eq!(
+            with.objective.to_bits(),
+            without.objective.to_bits(),
+            "{}",
+            case.name
+        );
+        // A hit saves the evaluation at the new point; a miss evaluates
+        // derivatives where values would have done.
+        assert!(
+            n_with <= n_without && d_with >= d_without,
+            "{}: {n_with} against {n_without} evaluations, {d_with} against {d_without} with derivatives",
+            case.name
+        );
+        hits += n_without - n_with;
+        misses += d_with - d_without;
+    }
+    eprintln!("speculative derivatives: {hits} hits (evaluations saved), {misses} misses");
+    assert!(
+        hits >= cases.len(),
+        "only {hits} evaluations saved over {} problems",
+        cases.len()
+    );
+    assert!(misses < hits, "{misses} misses against {hits} hits");
+}
+
 /// A `Solver` keeps its KKT analysis between solves, and its clones share
 /// it; a second solve of the same problem, and a clone's, must give the same
 /// bits as a fresh solver ("the same input gives the same bits").

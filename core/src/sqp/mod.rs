@@ -13,7 +13,10 @@
 //!    ℓ1-elastic QP.
 //! 2. **Globalization** ([`line_search`]): backtracking on the ℓ1 exact-penalty
 //!    merit function, with a second-order correction of the full step against
-//!    the Maratos effect.
+//!    the Maratos effect. Where a full step is likely (unregularized, after
+//!    full steps), its trial point is evaluated with its derivatives, so that
+//!    accepting it costs no second evaluation
+//!    ([`Settings::speculative_derivatives`]; the iterates are the same).
 //! 3. **Recovery**: where no step can be computed or no step length is
 //!    accepted, multipliers that have blown up are replaced by their
 //!    least-squares estimate ([`multipliers`]), and an infeasible iterate

@@ -244,7 +244,6 @@ impl<'a> Model<'a> {
 
     /// Chooses the scaling from the gradients at `x` (call once, before scaled evaluations).
     pub fn choose_scaling(&mut self, x: &[f64], max_gradient: f64) -> Result<(), EvalError> {
-        let objective_max = self.objective_max_gradient.unwrap_or(max_gradient);
         let mut g = vec![0.0; self.n];
         let mut jac = vec![0.0; self.structure.jacobian_len()];
         let xu = self.unscaled_x(x);
@@ -258,6 +257,55 @@ impl<'a> Model<'a> {
         )?;
         self.scale_variables(&mut g, &mut jac, None);
         self.evaluations += 1;
+        self.set_scaling(&g, &jac, max_gradient);
+        Ok(())
+    }
+
+    /// [`Model::choose_scaling`] at `p.x` and [`Model::eval_all`] there with
+    /// zero multipliers, the same numbers to the bit, for a cold start: in
+    /// one evaluation of the NLP when the objective keeps its scale (the
+    /// unscaled derivatives and the Hessian of `f` alone are then the scaled
+    /// ones, but for the rows' scales), in two when it does not.
+    pub fn choose_scaling_and_eval_cold(
+        &mut self,
+        p: &mut Point,
+        max_gradient: f64,
+    ) -> Result<(), EvalError> {
+        let t0 = std::time::Instant::now();
+        let zeros = vec![0.0; self.m];
+        let mut f = 0.0;
+        let xu = self.unscaled_x(&p.x);
+        let result = self.nlp.eval(
+            &xu,
+            Request {
+                objective: Some(&mut f),
+                constraints: Some(&mut p.c),
+                gradient: Some(&mut p.g),
+                jacobian: Some(&mut p.jac),
+                hessian: Some((self.obj_scale, &zeros, &mut p.hess)),
+            },
+        );
+        self.evaluation_seconds += t0.elapsed().as_secs_f64();
+        result?;
+        self.evaluations += 1;
+        self.scale_variables(&mut p.g, &mut p.jac, Some(&mut p.hess));
+        self.set_scaling(&p.g, &p.jac, max_gradient);
+        if self.obj_scale != 1.0 {
+            return self.eval_all(p, Some(&zeros));
+        }
+        self.scale_rows(&mut p.jac);
+        for (ci, s) in p.c.iter_mut().zip(&self.con_scale) {
+            *ci *= s;
+        }
+        p.f = f;
+        Ok(())
+    }
+
+    /// The objective's scale and the rows' from the variable-scaled gradient
+    /// and Jacobian (IPOPT's gradient-based scaling), and the rows' bounds in
+    /// their scale.
+    fn set_scaling(&mut self, g: &[f64], jac: &[f64], max_gradient: f64) {
+        let objective_max = self.objective_max_gradient.unwrap_or(max_gradient);
         let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         self.obj_scale = if gmax > objective_max {
             objective_max / gmax
@@ -283,7 +331,20 @@ impl<'a> Model<'a> {
             self.c_lo[i] *= self.con_scale[i];
             self.c_hi[i] *= self.con_scale[i];
         }
-        Ok(())
+    }
+
+    /// Jacobian values times their rows' scales.
+    fn scale_rows(&self, jac: &mut [f64]) {
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            for r in 0..b.rows {
+                let s = self.con_scale[b.row0 + r];
+                for _ in 0..b.cols.len() {
+                    jac[k] *= s;
+                    k += 1;
+                }
+            }
+        }
     }
 
     /// Scaled `f` and `c` at `x`.
@@ -307,10 +368,28 @@ impl<'a> Model<'a> {
         Ok(f * self.obj_scale)
     }
 
+    /// Scaled `f`, `c`, `∇f`, Jacobian and, with `lambda`, the Hessian of
+    /// `f_s + λ_sᵀ c_s` at `p.x`, in one evaluation of the NLP (without
+    /// `lambda` the Hessian is left as it was). The values are those of
+    /// [`Model::eval_fc`] to the bit: a problem's jets give their values by
+    /// the same arithmetic at every order.
+    pub fn eval_all(&mut self, p: &mut Point, lambda: Option<&[f64]>) -> Result<(), EvalError> {
+        let t0 = std::time::Instant::now();
+        let mut f = 0.0;
+        let result = self.eval_derivatives_with(p, lambda, Some(&mut f));
+        self.evaluation_seconds += t0.elapsed().as_secs_f64();
+        result?;
+        for (ci, s) in p.c.iter_mut().zip(&self.con_scale) {
+            *ci *= s;
+        }
+        p.f = f * self.obj_scale;
+        Ok(())
+    }
+
     /// Scaled `∇f`, Jacobian and the Hessian of `f_s + λ_sᵀ c_s` at `p.x`.
     pub fn eval_derivatives(&mut self, p: &mut Point, lambda: &[f64]) -> Result<(), EvalError> {
         let t0 = std::time::Instant::now();
-        let result = self.eval_derivatives_inner(p, Some(lambda));
+        let result = self.eval_derivatives_with(p, Some(lambda), None);
         self.evaluation_seconds += t0.elapsed().as_secs_f64();
         result
     }
@@ -318,16 +397,20 @@ impl<'a> Model<'a> {
     /// Scaled `∇f` and Jacobian at `p.x`, without the Hessian (left as it was).
     pub fn eval_first_derivatives(&mut self, p: &mut Point) -> Result<(), EvalError> {
         let t0 = std::time::Instant::now();
-        let result = self.eval_derivatives_inner(p, None);
+        let result = self.eval_derivatives_with(p, None, None);
         self.evaluation_seconds += t0.elapsed().as_secs_f64();
         result
     }
 
-    fn eval_derivatives_inner(
+    /// The derivatives of [`Model::eval_derivatives`], and with `values` also
+    /// the unscaled objective into it and the unscaled constraints into `p.c`.
+    fn eval_derivatives_with(
         &mut self,
         p: &mut Point,
         lambda: Option<&[f64]>,
+        values: Option<&mut f64>,
     ) -> Result<(), EvalError> {
+        let with_values = values.is_some();
         let lam: Option<Vec<f64>> = lambda.map(|lambda| {
             lambda
                 .iter()
@@ -339,10 +422,11 @@ impl<'a> Model<'a> {
         self.nlp.eval(
             &xu,
             Request {
+                objective: values,
+                constraints: with_values.then_some(&mut p.c[..]),
                 gradient: Some(&mut p.g),
                 jacobian: Some(&mut p.jac),
                 hessian: lam.as_deref().map(|l| (self.obj_scale, l, &mut p.hess[..])),
-                ..Default::default()
             },
         )?;
         self.scale_variables(
@@ -354,16 +438,7 @@ impl<'a> Model<'a> {
         for v in p.g.iter_mut() {
             *v *= self.obj_scale;
         }
-        let mut k = 0;
-        for b in &self.structure.jacobian {
-            for r in 0..b.rows {
-                let s = self.con_scale[b.row0 + r];
-                for _ in 0..b.cols.len() {
-                    p.jac[k] *= s;
-                    k += 1;
-                }
-            }
-        }
+        self.scale_rows(&mut p.jac);
         Ok(())
     }
 

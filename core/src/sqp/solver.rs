@@ -183,9 +183,19 @@ impl Solver {
             .enumerate()
             .map(|(j, v)| v.clamp(model.x_lo[j], model.x_hi[j]))
             .collect();
-        if let Some(g) = settings.scaling_max_gradient {
-            model.choose_scaling(&x0, g)?;
-        }
+        let mut pt = model.new_point(x0);
+        // A cold start evaluates its first point while choosing the scaling.
+        let evaluated = match settings.scaling_max_gradient {
+            Some(g) if start.lambda.is_none() => {
+                model.choose_scaling_and_eval_cold(&mut pt, g)?;
+                true
+            }
+            Some(g) => {
+                model.choose_scaling(&pt.x, g)?;
+                false
+            }
+            None => false,
+        };
         let s_f = model.obj_scale;
         let mut lambda: Vec<f64> = match &start.lambda {
             Some(l) if l.len() == m => (0..m).map(|i| l[i] * s_f / model.con_scale[i]).collect(),
@@ -208,9 +218,14 @@ impl Solver {
             None => vec![0.0; n],
         };
         let (structure, mut kkt) = self.kkt_for(&model)?;
-        let mut pt = model.new_point(x0);
-        pt.f = model.eval_fc(&pt.x, &mut pt.c)?;
-        model.eval_derivatives(&mut pt, &lambda)?;
+        if !evaluated {
+            model.eval_all(&mut pt, Some(&lambda))?;
+        }
+        // The trial point of a speculative full step (see `Speculation`).
+        let mut spare = model.new_point(pt.x.clone());
+        // Straight full steps accepted in a row (see `SPECULATE_AFTER`).
+        let mut full_steps = 0usize;
+        let mut lambda_full = vec![0.0; m];
         let mut ws = WorkingSet::initial(&model, &pt);
         // A warm start's multipliers tell which bounds and inequalities were active.
         if start.lambda.is_some() || start.z.is_some() {
@@ -563,15 +578,41 @@ impl Solver {
             // of the merit function instead of a predicted decrease.
             let not_descent = dd >= 0.0;
             let dd = if not_descent { 0.0 } else { dd };
-            let outcome =
-                line_search_step(&mut model, &pt, &step, &mut kkt, nu, dd, current, &settings);
+            // An unregularized step after full steps is likely accepted in
+            // full: its trial point gets its derivatives with its values, at
+            // the multipliers and with the deferral the acceptance below
+            // would give it.
+            let deferred_if_full = step.kind == StepKind::Kkt && meas.error <= LIKELY_LAST_ERROR;
+            let likely_full = full_steps >= SPECULATE_AFTER && step.delta_w == 0.0;
+            let speculation = (settings.speculative_derivatives && likely_full).then(|| {
+                for i in 0..m {
+                    // The update below at α = 1, to the bit.
+                    lambda_full[i] = lambda[i] + (step.lambda[i] - lambda[i]);
+                }
+                Speculation {
+                    point: &mut spare,
+                    lambda: (!deferred_if_full).then_some(&lambda_full[..]),
+                }
+            });
+            let outcome = line_search_step(
+                &mut model,
+                &pt,
+                &step,
+                &mut kkt,
+                nu,
+                dd,
+                current,
+                &settings,
+                speculation,
+            );
+            let streak = std::mem::take(&mut full_steps);
             let last = log.last_mut().expect("a line per iteration");
             last.step_norm = step.d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             last.regularization = step.delta_w;
             last.qp_iterations = step.qp_iterations;
             last.penalty = nu;
             last.step_kind = Some(step.kind);
-            let Some((alpha, x_new, f_new, c_new, soc)) = outcome else {
+            let Some((alpha, x_new, f_new, c_new, soc, evaluated)) = outcome else {
                 // A Newton step so poor that no step length decreases the
                 // merit function: retry with more regularization, whose
                 // steps turn towards steepest descent on the constraints'
@@ -633,18 +674,28 @@ impl Solver {
             }
             // A full Newton step from near the solution most likely lands
             // on a converged point, where the Hessian would not be used.
-            hessian_deferred =
-                step.kind == StepKind::Kkt && alpha == 1.0 && meas.error <= LIKELY_LAST_ERROR;
+            hessian_deferred = deferred_if_full && alpha == 1.0;
+            full_steps = if alpha == 1.0 && !soc { streak + 1 } else { 0 };
             ws = step.working_set;
-            pt.x = x_new;
-            pt.f = f_new;
-            pt.c = c_new;
-            let evaluated = if hessian_deferred {
-                model.eval_first_derivatives(&mut pt)
+            let derivatives = if evaluated {
+                // The speculative trial point is the new point, derivatives
+                // and all; a deferred Hessian stays the old one, as below.
+                std::mem::swap(&mut pt, &mut spare);
+                if hessian_deferred {
+                    std::mem::swap(&mut pt.hess, &mut spare.hess);
+                }
+                Ok(())
             } else {
-                model.eval_derivatives(&mut pt, &lambda)
+                pt.x = x_new;
+                pt.f = f_new;
+                pt.c = c_new;
+                if hessian_deferred {
+                    model.eval_first_derivatives(&mut pt)
+                } else {
+                    model.eval_derivatives(&mut pt, &lambda)
+                }
             };
-            if let Err(e) = evaluated {
+            if let Err(e) = derivatives {
                 break (
                     Status::NumericalError,
                     format!("derivatives failed at the new point: {e}"),
@@ -887,7 +938,31 @@ fn infeasible_stationary(
 /// left the pendulum swing-up creeping at half steps near its optimum.
 const SOC_FRACTION: f64 = 0.5;
 
-type Accepted = (f64, Vec<f64>, f64, Vec<f64>, bool);
+/// Straight full steps in a row after which an unregularized step's trial
+/// point is evaluated with its derivatives ([`Speculation`]). A hit saves a
+/// value evaluation, a miss costs a derivative evaluation in place of one,
+/// about three times as much. Replayed on the iteration logs of the default
+/// multistarts of the reference strike, the `rua`, time-free, `eua` and
+/// head-only variant files and an exotic `eua` strike, after one full step
+/// (whatever the regularization) the `eua`, head-only and exotic strikes
+/// missed 31–57 % of the time and lost; after two and unregularized, 6–22 %
+/// (the reference's 2 of 61), and every one gained (BENCHMARKS.md,
+/// "Derivatives with the values of a likely step").
+const SPECULATE_AFTER: usize = 2;
+
+/// An accepted step: `α`, the new point, its `f` and `c`, whether it was
+/// corrected (a second-order correction or the corrected arc), and whether
+/// it is the [`Speculation`]'s point, evaluated with its derivatives.
+type Accepted = (f64, Vec<f64>, f64, Vec<f64>, bool, bool);
+
+/// A trial point to evaluate with its derivatives at the full step.
+struct Speculation<'p> {
+    /// Where the trial point is evaluated; it becomes the new point if the
+    /// full step is accepted.
+    point: &'p mut Point,
+    /// The multipliers of the Hessian there; `None` defers the Hessian.
+    lambda: Option<&'p [f64]>,
+}
 
 /// Backtracking on the merit function, with one second-order correction of
 /// the full step and, after a rejected one, the corrected arc from `α = 1/8`.
@@ -901,6 +976,7 @@ fn line_search_step(
     dd: f64,
     current: Merit,
     settings: &Settings,
+    mut speculation: Option<Speculation<'_>>,
 ) -> Option<Accepted> {
     let (n, m) = (model.n, model.m);
     let phi0 = current.value(nu);
@@ -920,11 +996,28 @@ fn line_search_step(
             x_trial[j] = pt.x[j] + alpha * step.d[j];
         }
         project(model, &mut x_trial);
-        if let Ok(f) = model.eval_fc(&x_trial, &mut c_trial) {
+        let mut evaluated = false;
+        let trial = match speculation.as_mut().filter(|_| alpha == 1.0) {
+            Some(s) => {
+                s.point.x.copy_from_slice(&x_trial);
+                match model.eval_all(s.point, s.lambda) {
+                    Ok(()) => {
+                        evaluated = true;
+                        c_trial.copy_from_slice(&s.point.c);
+                        Ok(s.point.f)
+                    }
+                    // Values alone, as without the speculation: a failed
+                    // derivative is reported at the new point.
+                    Err(_) => model.eval_fc(&x_trial, &mut c_trial),
+                }
+            }
+            None => model.eval_fc(&x_trial, &mut c_trial),
+        };
+        if let Ok(f) = trial {
             let theta_trial = model.violation(&c_trial).0;
             let phi = current.at(f, theta_trial).value(nu);
             if armijo(phi, phi0, settings.armijo, alpha, dd) {
-                return Some((alpha, x_trial, f, c_trial, false));
+                return Some((alpha, x_trial, f, c_trial, false, evaluated));
             }
             // The Maratos effect: the full step is spoiled by the constraints'
             // curvature (the violation fell by less than half, where a Newton
@@ -957,7 +1050,7 @@ fn line_search_step(
             if let Ok(f) = model.eval_fc(&x_arc, &mut c_arc) {
                 let phi = current.at(f, model.violation(&c_arc).0).value(nu);
                 if armijo(phi, phi0, settings.armijo, alpha, dd) {
-                    return Some((alpha, x_arc, f, c_arc, true));
+                    return Some((alpha, x_arc, f, c_arc, true, false));
                 }
             }
         }
@@ -1116,7 +1209,8 @@ fn corrected(
     let mut c_soc = vec![0.0; m];
     let f = model.eval_fc(&x_soc, &mut c_soc).ok()?;
     let phi = current.at(f, model.violation(&c_soc).0).value(nu);
-    armijo(phi, current.value(nu), settings.armijo, 1.0, dd).then_some((1.0, x_soc, f, c_soc, true))
+    armijo(phi, current.value(nu), settings.armijo, 1.0, dd)
+        .then_some((1.0, x_soc, f, c_soc, true, false))
 }
 
 #[cfg(test)]

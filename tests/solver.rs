@@ -412,11 +412,7 @@ fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
     .expect("solve");
     assert!((default.objective_scale - 100.0 / gmax).abs() <= 1e-15 * 100.0 / gmax);
     for (cap, scale) in [(1e3, 1e3 / gmax), (1e9, 1.0)] {
-        let mut capped = WithHints {
-            inner: Box::new(DenseNlp::<_, 4>(Scaled1000)),
-            scales: None,
-            objective_max_gradient: Some(cap),
-        };
+        let mut capped = WithHints::new(Box::new(DenseNlp::<_, 4>(Scaled1000)), None, Some(cap));
         let r = solve(
             &mut capped,
             &Start::cold(case.x0.clone()),
@@ -444,11 +440,7 @@ fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
         }
     }
     for cap in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        let mut capped = WithHints {
-            inner: Box::new(DenseNlp::<_, 4>(Scaled1000)),
-            scales: None,
-            objective_max_gradient: Some(cap),
-        };
+        let mut capped = WithHints::new(Box::new(DenseNlp::<_, 4>(Scaled1000)), None, Some(cap));
         match solve(
             &mut capped,
             &Start::cold(case.x0.clone()),
@@ -464,11 +456,30 @@ fn the_objective_gradient_cap_changes_the_objective_scale_not_the_answer() {
 }
 
 /// Another NLP with scaling hints on top: variable scales (the solver's own
-/// units only) and a largest unscaled objective gradient.
+/// units only) and a largest unscaled objective gradient; it counts its
+/// evaluations and those that ask for derivatives.
 struct WithHints {
     inner: Box<dyn Nlp>,
     scales: Option<Vec<f64>>,
     objective_max_gradient: Option<f64>,
+    evaluations: usize,
+    with_derivatives: usize,
+}
+
+impl WithHints {
+    fn new(
+        inner: Box<dyn Nlp>,
+        scales: Option<Vec<f64>>,
+        objective_max_gradient: Option<f64>,
+    ) -> Self {
+        WithHints {
+            inner,
+            scales,
+            objective_max_gradient,
+            evaluations: 0,
+            with_derivatives: 0,
+        }
+    }
 }
 
 impl Nlp for WithHints {
@@ -485,6 +496,10 @@ impl Nlp for WithHints {
         self.inner.structure()
     }
     fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError> {
+        self.evaluations += 1;
+        if request.gradient.is_some() || request.jacobian.is_some() || request.hessian.is_some() {
+            self.with_derivatives += 1;
+        }
         self.inner.eval(x, request)
     }
     fn variable_scales(&self) -> Option<Vec<f64>> {
@@ -505,11 +520,7 @@ fn variable_scales_change_the_solvers_units_not_the_answer() {
     ] {
         let case = find(name);
         let plain = solve_case(&case, &Settings::default()).expect("solve");
-        let mut nlp = WithHints {
-            inner: (case.nlp)(),
-            scales: Some(scales),
-            objective_max_gradient: None,
-        };
+        let mut nlp = WithHints::new((case.nlp)(), Some(scales), None);
         let scaled = solve(
             &mut nlp,
             &Start::cold(case.x0.clone()),
@@ -560,11 +571,7 @@ fn bad_variable_scales_are_invalid() {
         (vec![1.0, 1.0, f64::NAN, 1.0], "variable 2 has scale NaN"),
     ] {
         let case = find("HS071");
-        let mut nlp = WithHints {
-            inner: (case.nlp)(),
-            scales: Some(scales),
-            objective_max_gradient: None,
-        };
+        let mut nlp = WithHints::new((case.nlp)(), Some(scales), None);
         match solve(
             &mut nlp,
             &Start::cold(case.x0.clone()),
@@ -815,41 +822,6 @@ fn two_solves_give_the_same_bits() {
     }
 }
 
-/// An NLP that counts its evaluations and those that ask for derivatives.
-struct Counting {
-    inner: Box<dyn Nlp>,
-    evaluations: usize,
-    with_derivatives: usize,
-}
-
-impl Nlp for Counting {
-    fn num_variables(&self) -> usize {
-        self.inner.num_variables()
-    }
-    fn num_constraints(&self) -> usize {
-        self.inner.num_constraints()
-    }
-    fn bounds(&self) -> Bounds {
-        self.inner.bounds()
-    }
-    fn structure(&self) -> dmoc::nlp::Structure {
-        self.inner.structure()
-    }
-    fn eval(&mut self, x: &[f64], request: Request<'_>) -> Result<(), EvalError> {
-        self.evaluations += 1;
-        if request.gradient.is_some() || request.jacobian.is_some() || request.hessian.is_some() {
-            self.with_derivatives += 1;
-        }
-        self.inner.eval(x, request)
-    }
-    fn variable_scales(&self) -> Option<Vec<f64>> {
-        self.inner.variable_scales()
-    }
-    fn objective_max_gradient(&self) -> Option<f64> {
-        self.inner.objective_max_gradient()
-    }
-}
-
 /// Derivatives evaluated with the values of a likely full step
 /// (`Settings::speculative_derivatives`) save evaluations and change no bit
 /// of any iterate: every Hock–Schittkowski problem ends at the same `x`, `λ`,
@@ -863,11 +835,8 @@ fn speculative_derivatives_change_no_bits_and_save_evaluations() {
     let (mut hits, mut misses) = (0usize, 0usize);
     for case in &cases {
         let run = |speculative: bool| {
-            let mut nlp = Counting {
-                inner: (case.nlp)(),
-                evaluations: 0,
-                with_derivatives: 0,
-            };
+            // No hints: the problem's own (none for these).
+            let mut nlp = WithHints::new((case.nlp)(), None, None);
             let settings = Settings {
                 speculative_derivatives: speculative,
                 ..Settings::default()

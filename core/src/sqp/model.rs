@@ -282,7 +282,8 @@ impl<'a> Model<'a> {
                 constraints: Some(&mut p.c),
                 gradient: Some(&mut p.g),
                 jacobian: Some(&mut p.jac),
-                hessian: Some((self.obj_scale, &zeros, &mut p.hess)),
+                // σ = 1: unscaled (the objective's scale is not chosen yet).
+                hessian: Some((1.0, &zeros, &mut p.hess)),
             },
         );
         self.evaluation_seconds += t0.elapsed().as_secs_f64();

@@ -43,11 +43,11 @@ pub struct Settings {
     /// solve may make where it cannot go on (see [`super::multipliers`]);
     /// `0` disables them. Default 3.
     pub max_multiplier_resets: usize,
-    /// After a full step, evaluate the next full step's trial point with its
-    /// derivatives in one evaluation, so that an accepted trial needs no
-    /// second one; a rejected trial then costs a derivative evaluation
-    /// instead of a value evaluation. The iterates are the same either way.
-    /// Default `true`.
+    /// Where a full step is likely (an unregularized step after two full
+    /// steps), evaluate its trial point with its derivatives in one
+    /// evaluation, so that accepting it needs no second one; a rejected trial
+    /// then costs a derivative evaluation instead of a value evaluation. The
+    /// iterates are the same either way. Default `true`.
     pub speculative_derivatives: bool,
     /// Inertia-control parameters of the KKT factorization.
     pub inertia: InertiaSettings,

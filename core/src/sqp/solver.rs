@@ -945,8 +945,8 @@ const SOC_FRACTION: f64 = 0.5;
 /// multistarts of the reference strike, the `rua`, time-free, `eua` and
 /// head-only variant files and an exotic `eua` strike, after one full step
 /// (whatever the regularization) the `eua`, head-only and exotic strikes
-/// missed 31–57 % of the time and lost; after two and unregularized, 6–22 %
-/// (the reference's 2 of 61), and every one gained (BENCHMARKS.md,
+/// missed 31–57 % of the time and lost; after two and unregularized, 0–22 %
+/// (the reference's 1 of 61), and every one gained (BENCHMARKS.md,
 /// "Derivatives with the values of a likely step").
 const SPECULATE_AFTER: usize = 2;
 

@@ -456,48 +456,88 @@ impl<'a> Model<'a> {
     }
 
     /// `J d`.
+    ///
+    /// The rows of a Jacobian block share its columns: four of them are
+    /// summed side by side (each its own running sum, in column order, so
+    /// every row's sum is formed as one at a time would form it), which
+    /// reads `d` once for the four and keeps four additions in flight.
     pub fn jac_mul(&self, jac: &[f64], d: &[f64], out: &mut [f64]) {
         out.fill(0.0);
         let mut k = 0;
         for b in &self.structure.jacobian {
-            for r in 0..b.rows {
-                let mut s = 0.0;
-                for &c in &b.cols {
-                    s += jac[k] * d[c];
-                    k += 1;
+            let nc = b.cols.len();
+            let values = &jac[k..k + b.rows * nc];
+            k += b.rows * nc;
+            let mut r = 0;
+            while r + ROWS_TOGETHER <= b.rows {
+                let rows = &values[r * nc..(r + ROWS_TOGETHER) * nc];
+                let s = rows_times::<ROWS_TOGETHER>(rows, nc, &b.cols, d);
+                for (t, st) in s.iter().enumerate() {
+                    out[b.row0 + r + t] += st;
                 }
-                out[b.row0 + r] += s;
+                r += ROWS_TOGETHER;
+            }
+            for r in r..b.rows {
+                out[b.row0 + r] +=
+                    rows_times::<1>(&values[r * nc..(r + 1) * nc], nc, &b.cols, d)[0];
             }
         }
     }
 
     /// `Jᵀ λ`.
+    ///
+    /// Four rows of a block at a time: `out_c` takes their terms in row
+    /// order, as row after row would add them.
     pub fn jac_t_mul(&self, jac: &[f64], lambda: &[f64], out: &mut [f64]) {
         out.fill(0.0);
         let mut k = 0;
         for b in &self.structure.jacobian {
-            for r in 0..b.rows {
+            let nc = b.cols.len();
+            let values = &jac[k..k + b.rows * nc];
+            k += b.rows * nc;
+            let mut r = 0;
+            while r + ROWS_TOGETHER <= b.rows {
+                let l: [f64; ROWS_TOGETHER] = std::array::from_fn(|t| lambda[b.row0 + r + t]);
+                let rows = &values[r * nc..(r + ROWS_TOGETHER) * nc];
+                for (j, &c) in b.cols.iter().enumerate() {
+                    let mut o = out[c];
+                    for (t, lt) in l.iter().enumerate() {
+                        o += rows[t * nc + j] * lt;
+                    }
+                    out[c] = o;
+                }
+                r += ROWS_TOGETHER;
+            }
+            for r in r..b.rows {
                 let l = lambda[b.row0 + r];
-                for &c in &b.cols {
-                    out[c] += jac[k] * l;
-                    k += 1;
+                for (&v, &c) in values[r * nc..(r + 1) * nc].iter().zip(&b.cols) {
+                    out[c] += v * l;
                 }
             }
         }
     }
 
     /// `H d` for Hessian values in block order.
+    ///
+    /// Four rows of a block side by side, as in [`Model::jac_mul`].
     pub fn hess_mul(&self, hess: &[f64], d: &[f64], out: &mut [f64]) {
         out.fill(0.0);
         let mut k = 0;
         for b in &self.structure.hessian {
-            for &ga in b {
-                let mut s = 0.0;
-                for &gb in b {
-                    s += hess[k] * d[gb];
-                    k += 1;
+            let nb = b.len();
+            let values = &hess[k..k + nb * nb];
+            k += nb * nb;
+            let mut a = 0;
+            while a + ROWS_TOGETHER <= nb {
+                let rows = &values[a * nb..(a + ROWS_TOGETHER) * nb];
+                let s = rows_times::<ROWS_TOGETHER>(rows, nb, b, d);
+                for (t, st) in s.iter().enumerate() {
+                    out[b[a + t]] += st;
                 }
-                out[ga] += s;
+                a += ROWS_TOGETHER;
+            }
+            for a in a..nb {
+                out[b[a]] += rows_times::<1>(&values[a * nb..(a + 1) * nb], nb, b, d)[0];
             }
         }
     }
@@ -527,5 +567,124 @@ impl<'a> Model<'a> {
             inf = inf.max(self.row_violation(i, ci) / self.con_scale[i]);
         }
         inf
+    }
+}
+
+/// Rows of a block that [`Model::jac_mul`], [`Model::jac_t_mul`] and
+/// [`Model::hess_mul`] take together.
+const ROWS_TOGETHER: usize = 4;
+
+/// `[row_0 · d_cols, …, row_{R−1} · d_cols]` for the `R` consecutive
+/// row-major rows of `rows` (`nc` values each, over the columns `cols`):
+/// every sum starts at zero and adds its terms in column order.
+#[inline(always)]
+fn rows_times<const R: usize>(rows: &[f64], nc: usize, cols: &[usize], d: &[f64]) -> [f64; R] {
+    let mut s = [0.0f64; R];
+    for (j, &c) in cols.iter().enumerate() {
+        let dc = d[c];
+        for (t, st) in s.iter_mut().enumerate() {
+            *st += rows[t * nc + j] * dc;
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nlp::JacobianBlock;
+
+    /// An NLP of which only the structure is read: Jacobian blocks of 1, 4,
+    /// 6 and 9 rows and Hessian blocks of 3, 4 and 9 variables, overlapping,
+    /// so that every path of the four-rows-together products is taken.
+    struct Shapes;
+
+    impl Nlp for Shapes {
+        fn num_variables(&self) -> usize {
+            12
+        }
+        fn num_constraints(&self) -> usize {
+            20
+        }
+        fn bounds(&self) -> Bounds {
+            Bounds {
+                x_lo: vec![f64::NEG_INFINITY; 12],
+                x_hi: vec![f64::INFINITY; 12],
+                c_lo: vec![0.0; 20],
+                c_hi: vec![0.0; 20],
+            }
+        }
+        fn structure(&self) -> Structure {
+            let block = |row0, rows, cols: &[usize]| JacobianBlock {
+                row0,
+                rows,
+                cols: cols.to_vec(),
+            };
+            Structure {
+                jacobian: vec![
+                    block(0, 1, &[3, 0, 7]),
+                    block(1, 4, &[0, 1, 2, 3, 4]),
+                    block(5, 6, &[11, 2, 5, 8, 9, 10, 6]),
+                    block(11, 9, &[1, 4, 7, 10]),
+                ],
+                hessian: vec![vec![0, 5, 9], vec![2, 3, 4, 11], (0..9).rev().collect()],
+            }
+        }
+        fn eval(&mut self, _: &[f64], _: Request<'_>) -> Result<(), EvalError> {
+            Err(EvalError::Failed("only the structure is read".into()))
+        }
+    }
+
+    /// Values with many significant bits (sums of them round differently
+    /// when added in another order).
+    fn values(len: usize, seed: usize) -> Vec<f64> {
+        (0..len)
+            .map(|i| {
+                ((i * 7919 + seed * 104_729) % 1009) as f64 / 97.0 - 5.2 + 1.0 / (3.0 + i as f64)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_four_rows_together_products_add_in_the_one_row_order() {
+        let mut nlp = Shapes;
+        let model = Model::new(&mut nlp).expect("valid");
+        let s = &model.structure;
+        let (jac, hess) = (values(s.jacobian_len(), 1), values(s.hessian_len(), 2));
+        let (d, lambda) = (values(12, 3), values(20, 4));
+        // One row at a time, as the products read before they took four.
+        let (mut jd, mut jtl, mut hd) = (vec![0.0; 20], vec![0.0; 12], vec![0.0; 12]);
+        let mut k = 0;
+        for b in &s.jacobian {
+            for r in 0..b.rows {
+                let mut sum = 0.0;
+                for &c in &b.cols {
+                    sum += jac[k] * d[c];
+                    jtl[c] += jac[k] * lambda[b.row0 + r];
+                    k += 1;
+                }
+                jd[b.row0 + r] += sum;
+            }
+        }
+        let mut k = 0;
+        for b in &s.hessian {
+            for &ga in b {
+                let mut sum = 0.0;
+                for &gb in b {
+                    sum += hess[k] * d[gb];
+                    k += 1;
+                }
+                hd[ga] += sum;
+            }
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut out = vec![f64::NAN; 20];
+        model.jac_mul(&jac, &d, &mut out);
+        assert_eq!(bits(&out), bits(&jd), "J d");
+        let mut out = vec![f64::NAN; 12];
+        model.jac_t_mul(&jac, &lambda, &mut out);
+        assert_eq!(bits(&out), bits(&jtl), "Jᵀ λ");
+        model.hess_mul(&hess, &d, &mut out);
+        assert_eq!(bits(&out), bits(&hd), "H d");
     }
 }

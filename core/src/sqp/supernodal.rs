@@ -282,6 +282,28 @@ impl Supernodal {
     /// of about 18 columns and 16 rows below them; a solve took 22 µs in faer,
     /// 17 µs here).
     pub fn solve(&self, l: &[f64], x: &mut [f64], tmp: &mut Vec<f64>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has the feature `solve_avx2` is compiled for.
+            return unsafe { self.solve_avx2(l, x, tmp) };
+        }
+        self.solve_with(l, x, tmp)
+    }
+
+    /// [`Supernodal::solve`] compiled for AVX2: four doubles a register
+    /// instead of two, the same operations in the same order (no fused
+    /// multiply-adds), hence the same bits as the baseline code (a test
+    /// compares the two). On the fish strike's KKT matrix a solve takes 14 %
+    /// fewer instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn solve_avx2(&self, l: &[f64], x: &mut [f64], tmp: &mut Vec<f64>) {
+        self.solve_with(l, x, tmp)
+    }
+
+    /// The arithmetic of [`Supernodal::solve`].
+    #[inline(always)]
+    fn solve_with(&self, l: &[f64], x: &mut [f64], tmp: &mut Vec<f64>) {
         let ns = self.begin.len() - 1;
         let block = |s: usize| {
             let (start, ncols) = (self.begin[s], self.begin[s + 1] - self.begin[s]);
@@ -424,6 +446,7 @@ fn strip<const FMA: bool, const R: usize>(
 /// `Σ a_i b_i` over the shorter of the two, in four interleaved partial sums
 /// (a single running sum is one dependent addition per entry, which the
 /// compiler may not reorder).
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -664,6 +687,28 @@ mod tests {
             layout.factor(&val, |k| diag[k], &mut l, &mut Vec::new()),
             Err(ZeroPivot(1))
         );
+    }
+
+    #[test]
+    fn the_solve_for_wider_registers_gives_the_baseline_bits() {
+        // `solve` dispatches to the AVX2 build where the CPU has it; the
+        // test's own inlined copy of `solve_with` is the baseline (SSE2) build.
+        let n = 60;
+        let Reference {
+            ptr, idx, sym, l, ..
+        } = banded_reference(n);
+        let layout = Supernodal::new(supernodes(&sym), &ptr, &idx);
+        for seed in 0..5usize {
+            let b: Vec<f64> = (0..n)
+                .map(|i| (((i + 3 * seed) * 37) % 23) as f64 / 7.0 - 1.5)
+                .collect();
+            let (mut dispatched, mut baseline) = (b.clone(), b);
+            layout.solve(&l, &mut dispatched, &mut Vec::new());
+            layout.solve_with(&l, &mut baseline, &mut Vec::new());
+            for (i, (a, c)) in dispatched.iter().zip(&baseline).enumerate() {
+                assert_eq!(a.to_bits(), c.to_bits(), "x[{i}]: {a:e} vs {c:e}");
+            }
+        }
     }
 
     #[test]

@@ -517,6 +517,27 @@ impl<'a> Model<'a> {
         }
     }
 
+    /// `(Jᵀ λ)_c` for the columns `c` with `wanted[c]`, the others zero:
+    /// each entry the same sum, in the same order, as [`Model::jac_t_mul`]'s.
+    pub fn jac_t_mul_where(&self, jac: &[f64], lambda: &[f64], wanted: &[bool], out: &mut [f64]) {
+        out.fill(0.0);
+        let mut k = 0;
+        for b in &self.structure.jacobian {
+            let nc = b.cols.len();
+            let values = &jac[k..k + b.rows * nc];
+            k += b.rows * nc;
+            for (j, &c) in b.cols.iter().enumerate() {
+                if wanted[c] {
+                    let mut o = out[c];
+                    for r in 0..b.rows {
+                        o += values[r * nc + j] * lambda[b.row0 + r];
+                    }
+                    out[c] = o;
+                }
+            }
+        }
+    }
+
     /// `H d` for Hessian values in block order.
     ///
     /// Four rows of a block side by side, as in [`Model::jac_mul`].
@@ -646,7 +667,7 @@ mod tests {
     }
 
     #[test]
-    fn the_four_rows_together_products_add_in_the_one_row_order() {
+    fn the_block_products_add_in_the_one_row_order() {
         let mut nlp = Shapes;
         let model = Model::new(&mut nlp).expect("valid");
         let s = &model.structure;
@@ -686,5 +707,11 @@ mod tests {
         assert_eq!(bits(&out), bits(&jtl), "Jᵀ λ");
         model.hess_mul(&hess, &d, &mut out);
         assert_eq!(bits(&out), bits(&hd), "H d");
+        let wanted: Vec<bool> = (0..12).map(|c| c % 3 != 1).collect();
+        model.jac_t_mul_where(&jac, &lambda, &wanted, &mut out);
+        let some: Vec<f64> = (0..12)
+            .map(|c| if wanted[c] { jtl[c] } else { 0.0 })
+            .collect();
+        assert_eq!(bits(&out), bits(&some), "Jᵀ λ on some columns");
     }
 }

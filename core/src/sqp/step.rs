@@ -250,6 +250,8 @@ fn bordered_step(
         }
     }
     let bordered = border.and_then(|b| b.solve(kkt, &roles, &mut rhs).then(|| b.delta_w()));
+    // `J d` of the step if the check of its rows computed it and the step stayed.
+    let mut checked_jd = None;
     let reg = match bordered {
         Some(delta_w) => Regularization {
             delta_w,
@@ -268,7 +270,9 @@ fn bordered_step(
             if reg.delta_c == 0.0 {
                 let mut jd = vec![0.0; m];
                 model.jac_mul(&pt.jac, &rhs[..n], &mut jd);
-                if !rows_hold(model, pt, ws, &jd) {
+                if rows_hold(model, pt, ws, &jd) {
+                    checked_jd = Some(jd);
+                } else {
                     kkt.refine(&mut rhs, &b, ROW_REFINEMENT_STEPS);
                 }
             }
@@ -280,10 +284,14 @@ fn bordered_step(
     // Bound multipliers of pinned variables from stationarity: z = −(g + H d + Jᵀλ).
     let mut hd = vec![0.0; n];
     let mut jl = vec![0.0; n];
-    let mut jd = vec![0.0; m];
     model.hess_mul(&pt.hess, &d, &mut hd);
-    model.jac_t_mul(&pt.jac, &lambda, &mut jl);
-    model.jac_mul(&pt.jac, &d, &mut jd);
+    let pinned: Vec<bool> = ws.vars.iter().map(|&a| a != Activity::Inactive).collect();
+    model.jac_t_mul_where(&pt.jac, &lambda, &pinned, &mut jl);
+    let jd = checked_jd.unwrap_or_else(|| {
+        let mut jd = vec![0.0; m];
+        model.jac_mul(&pt.jac, &d, &mut jd);
+        jd
+    });
     let z: Vec<f64> = (0..n)
         .map(|j| {
             if ws.vars[j] == Activity::Inactive {
@@ -520,11 +528,19 @@ fn ratio_test(
             ));
         }
     }
-    let mut jb = vec![0.0; model.m];
-    let mut jd = vec![0.0; model.m];
-    model.jac_mul(&pt.jac, base, &mut jb);
-    model.jac_mul(&pt.jac, dir, &mut jd);
-    for i in 0..model.m {
+    // Only inequality rows outside the working set can block (a fish strike has none).
+    let rows = if model.kind.contains(&RowKind::Inequality) {
+        model.m
+    } else {
+        0
+    };
+    let mut jb = vec![0.0; rows];
+    let mut jd = vec![0.0; rows];
+    if rows > 0 {
+        model.jac_mul(&pt.jac, base, &mut jb);
+        model.jac_mul(&pt.jac, dir, &mut jd);
+    }
+    for i in 0..rows {
         if model.kind[i] != RowKind::Inequality || ws.cons[i] != Activity::Inactive || jd[i] == 0.0
         {
             continue;

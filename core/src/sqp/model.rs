@@ -465,22 +465,9 @@ impl<'a> Model<'a> {
         out.fill(0.0);
         let mut k = 0;
         for b in &self.structure.jacobian {
-            let nc = b.cols.len();
-            let values = &jac[k..k + b.rows * nc];
-            k += b.rows * nc;
-            let mut r = 0;
-            while r + ROWS_TOGETHER <= b.rows {
-                let rows = &values[r * nc..(r + ROWS_TOGETHER) * nc];
-                let s = rows_times::<ROWS_TOGETHER>(rows, nc, &b.cols, d);
-                for (t, st) in s.iter().enumerate() {
-                    out[b.row0 + r + t] += st;
-                }
-                r += ROWS_TOGETHER;
-            }
-            for r in r..b.rows {
-                out[b.row0 + r] +=
-                    rows_times::<1>(&values[r * nc..(r + 1) * nc], nc, &b.cols, d)[0];
-            }
+            let len = b.rows * b.cols.len();
+            add_block_times(&jac[k..k + len], b.rows, &b.cols, d, out, |r| b.row0 + r);
+            k += len;
         }
     }
 
@@ -545,21 +532,9 @@ impl<'a> Model<'a> {
         out.fill(0.0);
         let mut k = 0;
         for b in &self.structure.hessian {
-            let nb = b.len();
-            let values = &hess[k..k + nb * nb];
-            k += nb * nb;
-            let mut a = 0;
-            while a + ROWS_TOGETHER <= nb {
-                let rows = &values[a * nb..(a + ROWS_TOGETHER) * nb];
-                let s = rows_times::<ROWS_TOGETHER>(rows, nb, b, d);
-                for (t, st) in s.iter().enumerate() {
-                    out[b[a + t]] += st;
-                }
-                a += ROWS_TOGETHER;
-            }
-            for a in a..nb {
-                out[b[a]] += rows_times::<1>(&values[a * nb..(a + 1) * nb], nb, b, d)[0];
-            }
+            let len = b.len() * b.len();
+            add_block_times(&hess[k..k + len], b.len(), b, d, out, |a| b[a]);
+            k += len;
         }
     }
 
@@ -594,6 +569,31 @@ impl<'a> Model<'a> {
 /// Rows of a block that [`Model::jac_mul`], [`Model::jac_t_mul`] and
 /// [`Model::hess_mul`] take together.
 const ROWS_TOGETHER: usize = 4;
+
+/// `out[row_of(r)] += values_r · d_cols` for the `rows` row-major rows of a
+/// block over the columns `cols`, [`ROWS_TOGETHER`] rows side by side.
+#[inline(always)]
+fn add_block_times(
+    values: &[f64],
+    rows: usize,
+    cols: &[usize],
+    d: &[f64],
+    out: &mut [f64],
+    row_of: impl Fn(usize) -> usize,
+) {
+    let nc = cols.len();
+    let mut r = 0;
+    while r + ROWS_TOGETHER <= rows {
+        let s = rows_times::<ROWS_TOGETHER>(&values[r * nc..(r + ROWS_TOGETHER) * nc], nc, cols, d);
+        for (t, st) in s.iter().enumerate() {
+            out[row_of(r + t)] += st;
+        }
+        r += ROWS_TOGETHER;
+    }
+    for r in r..rows {
+        out[row_of(r)] += rows_times::<1>(&values[r * nc..(r + 1) * nc], nc, cols, d)[0];
+    }
+}
 
 /// `[row_0 · d_cols, …, row_{R−1} · d_cols]` for the `R` consecutive
 /// row-major rows of `rows` (`nc` values each, over the columns `cols`):

@@ -399,10 +399,15 @@ fn solve_warns_of_an_under_resolved_optimum_and_continues_in_n() {
     assert_eq!(warnings.len(), 3, "{warnings:?}");
     assert!(num(&v, "objective") < 40.0, "{}", v["objective"]);
     // The resolution check measures it: refined on 23 nodes the optimum
-    // costs far more (the zigzag does not survive a finer grid).
+    // costs far more (the zigzag does not survive a finer grid) — whether
+    // the refinement converges there or runs out of iterations far from it
+    // (which of the two depends on the solver's path).
     assert!(
         r.stdout
-            .contains("warning: the optimum is under-resolved at N = 12: refined at N = 23"),
+            .contains("warning: the optimum is under-resolved at N = 12: refined at N = 23")
+            || r.stdout.contains(
+                "warning: the optimum at N = 12 does not carry to a finer grid: its refinement at N = 23"
+            ),
         "{}",
         r.stdout
     );
@@ -459,16 +464,16 @@ fn solve_warns_of_an_under_resolved_optimum_and_continues_in_n() {
 
 #[test]
 fn solve_prefer_resolved_passes_over_a_cheaper_artefact() {
-    // The double pendulum at N = 25, twelve starts: the cheapest optimum
-    // (57.66, from random-5) moves by +10 % on 49 nodes; the next distinct
-    // one moves by 0.4 %, and --prefer-resolved reports it.
+    // The double pendulum at N = 22, twelve starts: the cheapest optimum
+    // (68.69, from random-10) moves by +7.4 % on 43 nodes; the next distinct
+    // one (77.95) moves by 1.2 %, and --prefer-resolved reports it.
     let json = TempFile::new("P.json");
     let args = |prefer: bool| {
         let mut a = vec![
             "solve",
             "double_pendulum",
             "--nodes",
-            "25",
+            "22",
             "--multistart",
             "12",
             "--out",
@@ -1026,22 +1031,20 @@ fn fish_strike_by_default_reaches_the_best_known_optimum() {
 
 #[test]
 fn a_slow_refinement_that_keeps_its_objective_is_followed_to_its_verdict() {
-    // A strike without a surge force (the exotic spread's `3_0_eua`, seed 3)
-    // whose optimum's refinement at 79 nodes crawls under a regularized
-    // Hessian: after the check's 25 iterations it is still infeasible
-    // (1.7e-2) but its objective has moved by 0.05 %. It goes on from there
-    // and converges to an optimum 0.007 % away: resolved, not a false alarm.
+    // A head-only strike of the wide spread (`wide_instance`, seed 37,
+    // `4_nose`) whose optimum's refinement at 59 nodes has not converged
+    // after the check's 25 iterations, with its objective within 2 %. It goes
+    // on from there and converges two iterations later to an optimum 0.69 %
+    // away: resolved, not a false alarm.
     let inst = TempFile::with_text(
         "slow.toml",
-        "[body]\nsemi_axes = [5.1291330683658956, 0.7473109739662763, 1.1819821366349665]\n\
-         [time]\nduration = 1.0205357891317517\nnodes = 40\n\
-         [start]\nq = [0.857891202400034, 0.7128011327935113, 0.9819792897376303, \
-         0.13701883373001456, -0.4042804536347163, 0.2885100264930146]\n\
-         qdot = [13.434127156944982, 1.6187839380489466, -0.1544624826283827, \
-         0.42763404034839847, -0.5777500326488034, 0.6632158605467084]\n\
-         [end]\nq = [0.5932147259128815, -1.0075391713168471, -0.7007178245362229, \
-         1.0618274652680406, 0.9796120298431625, -2.057409534451358]\n\
-         [actuation]\nmode = \"eua\"\n",
+        "[body]\nsemi_axes = [4.673632456385525, 0.45471613974821, 0.9872117373763222]\n\
+         [time]\nduration = 0.3794102673069475\nnodes = 30\n\
+         [start]\nq = [0, 0, 0, -0.24497298004876147, -0.10240124492553598, 0.054289971311766105]\n\
+         qdot = [3.777743749119582, -0.26976473363622855, -0.21807775757725745, \
+         0.21450371697383808, 0, -0.2526937669287571]\n\
+         [end]\nnose = [-0.6346428921146234, -0.3479965806771297, 2.9363532680975952]\n\
+         [actuation]\nmode = \"full\"\n",
     );
     let json = TempFile::new("R.json");
     let r = dmoc(&[
@@ -1068,7 +1071,7 @@ fn a_slow_refinement_that_keeps_its_objective_is_followed_to_its_verdict() {
         "{check}"
     );
     let change = num(check, "relative_change");
-    assert!(change.abs() < 1e-3, "{check}");
+    assert!(change.abs() < dmoc::resolution::RESOLVED_CHANGE, "{check}");
     assert!(!r.stdout.contains("does not carry"), "{}", r.stdout);
 }
 

@@ -882,31 +882,29 @@ fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued(
     assert_eq!(went_on.status, Status::Optimal, "{}", went_on.message);
     assert_eq!(went_on.objective, wild.objective);
     assert_eq!(wild.message, went_on.message);
-    // Every start says why it ended, with its violation.
-    let failed: Vec<&StartRun> = r
-        .starts
-        .iter()
-        .filter(|s| s.status != Status::Optimal)
-        .collect();
-    assert!(!failed.is_empty(), "a start of this strike fails");
-    for s in &r.starts {
-        if s.status == Status::Optimal {
-            assert!(
-                s.primal_infeasibility <= 1e-8,
-                "{}: {}",
-                s.name,
-                s.primal_infeasibility
-            );
-        } else {
-            assert!(s.primal_infeasibility.is_finite(), "{}", s.name);
-            assert!(
-                s.message.len() > 20 && s.message != went_on.message,
-                "{}: {}",
-                s.name,
-                s.message
-            );
-        }
+    // Every start says why it ended, with its violation: the optimal ones
+    // here, and the wild one without resets as a start of a multistart
+    // (every start of the default multistart now ends optimal).
+    for s in r.starts.iter().filter(|s| s.status == Status::Optimal) {
+        assert!(
+            s.primal_infeasibility <= 1e-8,
+            "{}: {}",
+            s.name,
+            s.primal_infeasibility
+        );
     }
+    let named = [dmoc::multistart::NamedStart {
+        name: "pitch-over-, roll+".into(),
+        start: dmoc::ocp::StartPoint::Point(start.clone()),
+    }];
+    let ms = dmoc::multistart::solve(sys.as_ref(), &inst.spec, &no_resets, &named).unwrap();
+    let run = &ms.runs[0];
+    assert_eq!(run.status, Status::NumericalError, "{}", run.message);
+    assert!(run.primal_infeasibility.is_finite(), "{}", run.name);
+    assert!(run.primal_infeasibility > 0.0, "{}", run.name);
+    assert!(!run.reached_best && ms.best.is_none());
+    assert_eq!(run.message, stopped.message);
+    assert_ne!(run.message, went_on.message);
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }
@@ -1357,46 +1355,57 @@ fn solve_stalling_head_only_from(k: usize, settings: &Settings) -> dmoc::sqp::So
 }
 
 #[test]
-fn a_stalled_solve_stops_as_numerical_trouble_or_goes_on_from_reset_multipliers() {
-    // From `random-7`, the multipliers blow up (penalty 9e16) and the line
-    // search accepts only α = 7e-9; without the stall test such iterations
-    // (a QP each) ran to the limit of 500 (from `random-9` before the
-    // supernodal solve of `sqp::supernodal`, 13 s). Without the reset of
-    // blown-up multipliers the stall ends the solve:
-    let no_resets = Settings {
-        max_multiplier_resets: 0,
-        ..Settings::default()
-    };
-    let r = solve_stalling_head_only_from(6, &no_resets);
+fn a_stalled_solve_stops_as_numerical_trouble() {
+    // From `random-39`, the line search accepts only steps cut to α ≤ 1e-3
+    // that move nothing; without the stall test such iterations (a QP each)
+    // ran to the iteration limit (from `random-9` before the supernodal
+    // solve of `sqp::supernodal`: 500 iterations, 13 s). The stall ends the
+    // solve:
+    let r = solve_stalling_head_only_from(38, &Settings::default());
     assert_eq!(r.status, Status::NumericalError, "{}", r.message);
     assert!(r.message.contains("stalled"), "{}", r.message);
     assert!(r.iterations < 100, "{} iterations", r.iterations);
-    // The last ten steps (the log ends with them): cut to α ≤ 1e-3, moving nothing.
+    // The steps it counted (the log ends with them): ten cut to α ≤ 1e-3,
+    // and between them only null steps (α = 1 on ‖d‖ = 0, which only
+    // correct the multipliers); none moved anything.
     let x_size = r.x.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-    let steps = &r.log[r.log.len() - 10..];
-    for s in steps {
+    let mut cut = 0;
+    let mut first = r.log.len();
+    while cut < 10 && first > 0 {
+        first -= 1;
+        let s = &r.log[first];
         let moved = s.step_length * s.step_norm;
-        assert!(s.step_length <= 1e-3, "α = {}", s.step_length);
         assert!(
             moved <= 1.01e-9 * x_size,
             "moved {moved} of ‖x‖∞ = {x_size}"
         );
+        if s.step_length <= 1e-3 {
+            cut += 1;
+        } else {
+            assert_eq!(s.step_norm, 0.0, "a null step, not α = {}", s.step_length);
+        }
     }
+    assert_eq!(cut, 10);
     // Its objective did not change over them: nothing was lost by stopping.
-    let f: Vec<f64> = steps.iter().map(|s| s.objective).collect();
+    let f: Vec<f64> = r.log[first..].iter().map(|s| s.objective).collect();
     let spread = f.iter().fold(0.0f64, |a, v| a.max((v - f[0]).abs()));
     assert!(spread <= 1e-9 * f[0].abs(), "objective spread {spread}");
-    // By default the stall resets the multipliers to their least-squares
-    // estimate (their size was 10⁶ times it), and the solve goes on to an
-    // optimum from the same stalled point.
-    let reset = solve_stalling_head_only_from(6, &Settings::default());
-    assert_eq!(reset.status, Status::Optimal, "{}", reset.message);
-    assert!(reset.iterations > r.iterations, "{}", reset.iterations);
-    assert_eq!(
-        reset.log[..r.iterations - 1],
-        r.log[..r.iterations - 1],
-        "the same iterations up to the stall"
-    );
+    // Its multipliers have not blown up, so the reset of blown-up
+    // multipliers does not apply (the solve is the same without it). The
+    // reset, the same code after a stall as after a divergence, rescues a
+    // solve whose multipliers diverge (see
+    // `an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued`;
+    // the stall that a reset rescued here before the δ_w memory became the
+    // step's no longer occurs, BENCHMARKS.md, "The regularization's memory
+    // is the step's").
+    let no_resets = Settings {
+        max_multiplier_resets: 0,
+        ..Settings::default()
+    };
+    let same = solve_stalling_head_only_from(38, &no_resets);
+    assert_eq!(same.status, r.status, "{}", same.message);
+    assert_eq!(same.log, r.log, "the same iterations");
+    assert_eq!(same.message, r.message);
 }
 
 #[test]

@@ -281,11 +281,12 @@ pub struct InertiaSettings {
     pub min_delta_w: f64,
     /// Largest `δ_w` before giving up. Default `1e40`.
     pub max_delta_w: f64,
-    /// Growth factor of `δ_w` when the last iteration needed none. Default 100.
+    /// Growth factor of `δ_w` when the last step needed none, or once the
+    /// trial is 1e5 times its `δ_w` (IPOPT's rule). Default 100.
     pub first_growth: f64,
     /// Growth factor of `δ_w` otherwise. Default 8.
     pub growth: f64,
-    /// Reduction of the last `δ_w` for the first trial. Default 1/3.
+    /// Reduction of the last step's `δ_w` for the first trial. Default 1/3.
     pub decrease: f64,
     /// `δ_c` used when the constraints look rank deficient. Default `1e-8`.
     pub delta_c: f64,
@@ -391,6 +392,8 @@ pub struct Kkt {
     l_values: Vec<f64>,
     roles: Vec<RowRole>,
     factored: bool,
+    /// The `δ_w` of the last step ([`Kkt::remember_delta_w`]; 0: none, or
+    /// none since [`Kkt::reset`]): where the inertia control's trials start.
     last_delta_w: f64,
     /// The `δ_w` of the last factorization.
     delta_w: f64,
@@ -685,6 +688,20 @@ impl Kkt {
         self.delta_floor
     }
 
+    /// Remembers the `δ_w` of the step just computed: the next step's
+    /// inertia control starts from it (a third of it first, growing ×8).
+    ///
+    /// The memory is the step's, not the last factorization's: the working
+    /// sets of one step are factored one after another, and when the memory
+    /// was the last factorization's, a set that needed no `δ_w` wiped it, so
+    /// the next set started again from `first_delta_w` with ×100 growth. A
+    /// head-only start went `1e-4 → 1e-2 → 1` at every one of 80 iterations
+    /// of a crawl along the pitch bound, six factorizations each
+    /// (BENCHMARKS.md, "The regularization's memory is the step's").
+    pub fn remember_delta_w(&mut self, delta_w: f64) {
+        self.last_delta_w = delta_w;
+    }
+
     /// Forgets the regularization of earlier factorizations.
     pub fn reset(&mut self) {
         self.delta_floor = 0.0;
@@ -858,7 +875,9 @@ impl Kkt {
         inertia
     }
 
-    /// Factors `K` with the smallest `δ_w` (IPOPT's rule) that gives inertia `(n, m, 0)`.
+    /// Factors `K` with the smallest `δ_w` (IPOPT's rule) that gives inertia
+    /// `(n, m, 0)`: `δ_w = 0` first (unless a floor is set), then from a third
+    /// of the last step's ([`Kkt::remember_delta_w`]) or `first_delta_w`, growing.
     pub fn factor_with_inertia_control(
         &mut self,
         settings: &InertiaSettings,
@@ -886,7 +905,6 @@ impl Kkt {
         }
         if floor == 0.0 && good(&inertia) {
             self.factored = true;
-            self.last_delta_w = 0.0;
             return Ok(Regularization {
                 delta_w: 0.0,
                 delta_c,
@@ -904,7 +922,6 @@ impl Kkt {
             factorizations += 1;
             if good(&inertia) {
                 self.factored = true;
-                self.last_delta_w = delta_w;
                 return Ok(Regularization {
                     delta_w,
                     delta_c,
@@ -918,7 +935,7 @@ impl Kkt {
                 delta_c = settings.delta_c;
                 continue;
             }
-            delta_w *= if self.last_delta_w == 0.0 {
+            delta_w *= if self.last_delta_w == 0.0 || 1e5 * self.last_delta_w < delta_w {
                 settings.first_growth
             } else {
                 settings.growth
@@ -1099,6 +1116,49 @@ mod tests {
             .factor_with_inertia_control(&InertiaSettings::default())
             .unwrap();
         assert!(reg.delta_w > 1.0, "δ_w = {}", reg.delta_w);
+    }
+
+    /// The trials start from the step's memory ([`Kkt::remember_delta_w`]):
+    /// a third of the last step's `δ_w`, growing ×8, also after a working set
+    /// of the step needed none; without memory from `first_delta_w`, growing
+    /// ×100; from a tiny memory ×8 up to 1e5 times it, then ×100.
+    #[test]
+    fn the_inertia_control_starts_from_the_last_steps_delta_w() {
+        let structure = two_variables(1);
+        let mut kkt = Kkt::new(2, 1, &structure).unwrap();
+        let settings = InertiaSettings::default();
+        // H = diag(1, −2.5), J = [1, 1]: the null-space curvature 2 δ_w − 1.5
+        // is positive for δ_w > 0.75; H = diag(2, −1) needs no δ_w.
+        let (concave, convex) = ([1.0, 0.0, 0.0, -2.5], [2.0, 0.0, 0.0, -1.0]);
+        let factor = |kkt: &mut Kkt, hess: &[f64]| {
+            kkt.assemble(hess, &[1.0, 1.0], &[RowRole::Active; 3]);
+            kkt.factor_with_inertia_control(&settings).unwrap()
+        };
+        // No memory: 0, 1e-4, 1e-2, then 1.
+        let reg = factor(&mut kkt, &concave);
+        assert_eq!((reg.delta_w, reg.factorizations), (1e-4 * 100.0 * 100.0, 4));
+        // The last step took 1.5: 0, 0.5, then 4; a set that needs none
+        // between them does not wipe the memory.
+        kkt.remember_delta_w(1.5);
+        assert_eq!(factor(&mut kkt, &convex).delta_w, 0.0);
+        let reg = factor(&mut kkt, &concave);
+        assert_eq!(
+            (reg.delta_w, reg.factorizations),
+            (1.0 / 3.0 * 1.5 * 8.0, 3)
+        );
+        // The last step took 1e-9: ×8 seven times (to 7e-4, above 1e5 · 1e-9),
+        // then ×100 twice.
+        kkt.remember_delta_w(1e-9);
+        let reg = factor(&mut kkt, &concave);
+        let mut want = 1.0 / 3.0 * 1e-9;
+        for _ in 0..7 {
+            want *= 8.0;
+        }
+        want = want * 100.0 * 100.0;
+        assert_eq!((reg.delta_w, reg.factorizations), (want, 11));
+        // A reset forgets it.
+        kkt.reset();
+        assert_eq!(factor(&mut kkt, &concave).delta_w, 1e-4 * 100.0 * 100.0);
     }
 
     #[test]

@@ -467,7 +467,10 @@ impl Solver {
             let computed = step::compute(&model, &pt, &ws, &mut kkt, nu, &settings);
             step_seconds += t_step.elapsed().as_secs_f64();
             let step = match computed {
-                Ok(s) => s,
+                Ok(s) => {
+                    kkt.remember_delta_w(s.delta_w);
+                    s
+                }
                 Err(e) => {
                     if stuck_infeasible(&model, &pt, current.theta, &settings) {
                         break (

@@ -13,7 +13,7 @@
 
 use std::borrow::Cow;
 
-use crate::nlp::{Bounds, EvalError, Nlp, Request, Structure};
+use crate::nlp::{Bounds, EvalError, JacobianBlock, Nlp, Request, Structure};
 
 use super::status::SqpError;
 
@@ -463,12 +463,22 @@ impl<'a> Model<'a> {
     /// reads `d` once for the four and keeps four additions in flight.
     pub fn jac_mul(&self, jac: &[f64], d: &[f64], out: &mut [f64]) {
         out.fill(0.0);
-        let mut k = 0;
-        for b in &self.structure.jacobian {
-            let len = b.rows * b.cols.len();
-            add_block_times(&jac[k..k + len], b.rows, &b.cols, d, out, |r| b.row0 + r);
-            k += len;
+        for (b, values) in self.jacobian_blocks(jac) {
+            add_block_times(values, b.rows, &b.cols, d, out, |r| b.row0 + r);
         }
+    }
+
+    /// Every Jacobian block with its values (row-major, `rows × cols`) in `jac`.
+    fn jacobian_blocks<'s>(
+        &'s self,
+        jac: &'s [f64],
+    ) -> impl Iterator<Item = (&'s JacobianBlock, &'s [f64])> + 's {
+        let mut k = 0;
+        self.structure.jacobian.iter().map(move |b| {
+            let len = b.rows * b.cols.len();
+            k += len;
+            (b, &jac[k - len..k])
+        })
     }
 
     /// `Jᵀ λ`.
@@ -477,11 +487,8 @@ impl<'a> Model<'a> {
     /// order, as row after row would add them.
     pub fn jac_t_mul(&self, jac: &[f64], lambda: &[f64], out: &mut [f64]) {
         out.fill(0.0);
-        let mut k = 0;
-        for b in &self.structure.jacobian {
+        for (b, values) in self.jacobian_blocks(jac) {
             let nc = b.cols.len();
-            let values = &jac[k..k + b.rows * nc];
-            k += b.rows * nc;
             let mut r = 0;
             while r + ROWS_TOGETHER <= b.rows {
                 let l: [f64; ROWS_TOGETHER] = std::array::from_fn(|t| lambda[b.row0 + r + t]);
@@ -508,11 +515,8 @@ impl<'a> Model<'a> {
     /// each entry the same sum, in the same order, as [`Model::jac_t_mul`]'s.
     pub fn jac_t_mul_where(&self, jac: &[f64], lambda: &[f64], wanted: &[bool], out: &mut [f64]) {
         out.fill(0.0);
-        let mut k = 0;
-        for b in &self.structure.jacobian {
+        for (b, values) in self.jacobian_blocks(jac) {
             let nc = b.cols.len();
-            let values = &jac[k..k + b.rows * nc];
-            k += b.rows * nc;
             for (j, &c) in b.cols.iter().enumerate() {
                 if wanted[c] {
                     let mut o = out[c];

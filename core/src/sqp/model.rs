@@ -617,7 +617,6 @@ fn rows_times<const R: usize>(rows: &[f64], nc: usize, cols: &[usize], d: &[f64]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nlp::JacobianBlock;
 
     /// An NLP of which only the structure is read: Jacobian blocks of 1, 4,
     /// 6 and 9 rows and Hessian blocks of 3, 4 and 9 variables, overlapping,

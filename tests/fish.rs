@@ -791,12 +791,14 @@ fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
 
 /// An `eua` strike that turns its heading by 2.08 rad (`robustness.py
 /// --spread wide --seed 303`, instance 0): its cheapest optimum known comes
-/// from two pitch-over turns, and two other turns are wild — their
-/// multipliers blow up (dual infeasibility 1e15, penalty 1e16) and every
-/// iteration is a clarabel QP cut by the line search: before solves stopped
-/// on diverged multipliers, one of them ran 242 such iterations (8 s) until
-/// the stall test stopped it; since blown-up multipliers are reset to their
-/// least-squares estimate, both go on to optima (costlier ones).
+/// from two pitch-over turns. Two other turns were wild — their
+/// multipliers blew up (dual infeasibility 1e15, penalty 1e16) and every
+/// iteration was a clarabel QP cut by the line search: before solves
+/// stopped on diverged multipliers, one of them ran 242 such iterations
+/// (8 s) until the stall test stopped it; once blown-up multipliers were
+/// reset to their least-squares estimate, both went on to (costlier)
+/// optima. Since the symmetric Hessians of `dmoc::sym_dual` neither
+/// diverges, and `pitch-over-, yaw-` stalls instead.
 const WILD_TURNS_EUA: &str = r#"
 [body]
 semi_axes = [4.9365302993810545, 0.45365311760426524, 0.7946725761553498]
@@ -828,7 +830,7 @@ fn turn_start(nlp: &dmoc::transcription::Dmoc<'_>, name: &str) -> Vec<f64> {
 }
 
 #[test]
-fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued() {
+fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_failed_turn_says_why() {
     let inst = instance::parse(WILD_TURNS_EUA, "eua far turn").unwrap();
     assert!(solve::adds_pitch_over_turns(&inst));
     let r = solve_defaults_ending(
@@ -846,45 +848,12 @@ fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued(
         "cost {}",
         r.best.cost
     );
-    // The wild `pitch-over-, roll+` diverges (20 QP steps in a row at a
-    // penalty above 1e14): without the reset of blown-up multipliers it
-    // stops there, not hundreds of iterations later; with it (the default)
-    // it goes on from least-squares multipliers to an optimum.
-    let wild = r
-        .starts
-        .iter()
-        .find(|s| s.name == "pitch-over-, roll+")
-        .unwrap();
-    assert_eq!(wild.status, Status::Optimal);
-    assert!(wild.objective > r.best.objective);
-    let no_resets = Settings {
-        max_multiplier_resets: 0,
-        ..Settings::default()
-    };
-    let sys = solve::build_system(&inst).unwrap();
-    let mut nlp = dmoc::transcription::Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
-    let x = turn_start(&nlp, "pitch-over-, roll+");
-    let start = dmoc::sqp::Start::cold(x);
-    let stopped = dmoc::sqp::solve(&mut nlp, &start, &no_resets).unwrap();
-    assert_eq!(
-        stopped.status,
-        Status::NumericalError,
-        "{}",
-        stopped.message
-    );
-    assert!(stopped.message.contains("diverged"), "{}", stopped.message);
-    assert!(
-        stopped.iterations <= 40,
-        "{} iterations",
-        stopped.iterations
-    );
-    let went_on = dmoc::sqp::solve(&mut nlp, &start, &Settings::default()).unwrap();
-    assert_eq!(went_on.status, Status::Optimal, "{}", went_on.message);
-    assert_eq!(went_on.objective, wild.objective);
-    assert_eq!(wild.message, went_on.message);
-    // Every start says why it ended, with its violation: the optimal ones
-    // here, and the wild one without resets as a start of a multistart
-    // (every start of the default multistart now ends optimal).
+    // Every start says why it ended, with its violation: the optimal ones,
+    // and the one that does not reach an optimum (`pitch-over-, yaw-`
+    // stalls), also as a start of a multistart of its own. (The wild
+    // `pitch-over-, roll+` diverged here until the symmetric Hessians of
+    // `dmoc::sym_dual`, and the reset of blown-up multipliers rescued it;
+    // it now reaches an optimum without either.)
     for s in r.starts.iter().filter(|s| s.status == Status::Optimal) {
         assert!(
             s.primal_infeasibility <= 1e-8,
@@ -893,18 +862,40 @@ fn an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued(
             s.primal_infeasibility
         );
     }
-    let named = [dmoc::multistart::NamedStart {
-        name: "pitch-over-, roll+".into(),
-        start: dmoc::ocp::StartPoint::Point(start.clone()),
-    }];
-    let ms = dmoc::multistart::solve(sys.as_ref(), &inst.spec, &no_resets, &named).unwrap();
-    let run = &ms.runs[0];
-    assert_eq!(run.status, Status::NumericalError, "{}", run.message);
-    assert!(run.primal_infeasibility.is_finite(), "{}", run.name);
-    assert!(run.primal_infeasibility > 0.0, "{}", run.name);
-    assert!(!run.reached_best && ms.best.is_none());
-    assert_eq!(run.message, stopped.message);
-    assert_ne!(run.message, went_on.message);
+    let failed: Vec<&StartRun> = starts_of(&r)
+        .iter()
+        .filter(|s| s.status != Status::Optimal)
+        .collect();
+    assert!(
+        !failed.is_empty(),
+        "every start ends optimal: the test lost its point"
+    );
+    let sys = solve::build_system(&inst).unwrap();
+    let nlp = dmoc::transcription::Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
+    for run in failed {
+        assert_eq!(
+            run.status,
+            Status::NumericalError,
+            "{}: {}",
+            run.name,
+            run.message
+        );
+        assert!(run.primal_infeasibility.is_finite(), "{}", run.name);
+        assert!(run.primal_infeasibility > 0.0, "{}", run.name);
+        assert!(!run.reached_best);
+        assert!(!run.message.is_empty());
+        let start = dmoc::sqp::Start::cold(turn_start(&nlp, &run.name));
+        let named = [dmoc::multistart::NamedStart {
+            name: run.name.clone(),
+            start: dmoc::ocp::StartPoint::Point(start),
+        }];
+        let ms = dmoc::multistart::solve(sys.as_ref(), &inst.spec, &Settings::default(), &named)
+            .unwrap();
+        let alone = &ms.runs[0];
+        assert_eq!(alone.status, run.status, "{}", alone.message);
+        assert_eq!(alone.message, run.message);
+        assert!(!alone.reached_best && ms.best.is_none());
+    }
     for u in &r.best.u {
         assert!(u[0] == 0.0 && u[3] == 0.0, "F1 = T1 = 0 exactly");
     }
@@ -1356,12 +1347,14 @@ fn solve_stalling_head_only_from(k: usize, settings: &Settings) -> dmoc::sqp::So
 
 #[test]
 fn a_stalled_solve_stops_as_numerical_trouble() {
-    // From `random-39`, the line search accepts only steps cut to α ≤ 1e-3
+    // From `random-58`, the line search accepts only steps cut to α ≤ 1e-3
     // that move nothing; without the stall test such iterations (a QP each)
     // ran to the iteration limit (from `random-9` before the supernodal
     // solve of `sqp::supernodal`: 500 iterations, 13 s). The stall ends the
-    // solve:
-    let r = solve_stalling_head_only_from(38, &Settings::default());
+    // solve (`random-39` stalled here until the symmetric Hessians of
+    // `dmoc::sym_dual` changed the last bits of every step; seven of
+    // `random-1…160` stall now, `random-58` first within 100 iterations):
+    let r = solve_stalling_head_only_from(57, &Settings::default());
     assert_eq!(r.status, Status::NumericalError, "{}", r.message);
     assert!(r.message.contains("stalled"), "{}", r.message);
     assert!(r.iterations < 100, "{} iterations", r.iterations);
@@ -1392,17 +1385,17 @@ fn a_stalled_solve_stops_as_numerical_trouble() {
     assert!(spread <= 1e-9 * f[0].abs(), "objective spread {spread}");
     // Its multipliers have not blown up, so the reset of blown-up
     // multipliers does not apply (the solve is the same without it). The
-    // reset, the same code after a stall as after a divergence, rescues a
-    // solve whose multipliers diverge (see
-    // `an_eua_strike_that_turns_far_is_found_by_its_turns_and_a_wild_one_is_rescued`;
-    // the stall that a reset rescued here before the δ_w memory became the
-    // step's no longer occurs, BENCHMARKS.md, "The regularization's memory
-    // is the step's").
+    // reset itself is tested in `dmoc::sqp::multipliers`; the stall and the
+    // divergence that it rescued in these tests before the δ_w memory
+    // became the step's and before the symmetric Hessians of
+    // `dmoc::sym_dual` no longer occur (BENCHMARKS.md, "The regularization's
+    // memory is the step's" and "Symmetric Hessians for the third-order
+    // jets").
     let no_resets = Settings {
         max_multiplier_resets: 0,
         ..Settings::default()
     };
-    let same = solve_stalling_head_only_from(38, &no_resets);
+    let same = solve_stalling_head_only_from(57, &no_resets);
     assert_eq!(same.status, r.status, "{}", same.message);
     assert_eq!(same.log, r.log, "the same iterations");
     assert_eq!(same.message, r.message);
@@ -1563,14 +1556,27 @@ fn a_start_without_a_first_step_is_restored_and_reaches_an_optimum() {
         r.log[back].primal_infeasibility,
         r.log[0].primal_infeasibility
     );
-    // The same start through the fish's own API: the same optimum, and it
-    // meets the spec by the independent check.
-    through_the_fish_api(&inst, &mut nlp, &x, r.objective);
+    // The same start through the fish's own API (the trajectory as a guess
+    // of its own transcription): an optimum that meets the spec by the
+    // independent check. Not the same one: after 213 iterations through
+    // restoration the two paths part (730144.99 against 1132084.82 since
+    // the symmetric Hessians of `dmoc::sym_dual`).
+    let tr = nlp.trajectory(&x).unwrap();
+    let strike = solve_from(
+        &inst,
+        Starts::Trajectory(TrajectoryGuess {
+            t: tr.t,
+            q: tr.q,
+            u: tr.u,
+        }),
+    );
+    assert_meets_spec(&inst, &strike);
 }
 
 /// The start `x` of `nlp` (a transcription of `inst`) as a trajectory start
-/// of the fish's own API: it reaches `objective`, and meets the spec by the
-/// independent check.
+/// of the fish's own API: the start itself reaches `objective`, the basin
+/// hops after it (rugged kinds) nothing costlier, and the best meets the
+/// spec by the independent check.
 fn through_the_fish_api(
     inst: &FishInstance,
     nlp: &mut dmoc::transcription::Dmoc<'_>,
@@ -1585,17 +1591,24 @@ fn through_the_fish_api(
     };
     let strike = solve_from(inst, Starts::Trajectory(guess));
     assert_eq!(strike.best.status, Status::Optimal);
+    let start = &starts_of(&strike)[0];
+    assert_eq!(start.status, Status::Optimal, "{}", start.message);
     assert!(
-        (strike.best.objective - objective).abs() <= 1e-9 * objective,
-        "{} vs {objective}",
+        (start.objective - objective).abs() <= 1e-9 * objective,
+        "the start through the fish API: {} vs {objective}",
+        start.objective
+    );
+    assert!(
+        strike.best.objective <= objective * (1.0 + 1e-9),
+        "best {} vs {objective}",
         strike.best.objective
     );
     assert_meets_spec(inst, &strike);
 }
 
 /// A wide-spread fully actuated strike (`robustness.py --spread wide --seed
-/// 7102`, instance 0, full) whose pitch-over turns `pitch-over+, roll±`
-/// enter feasibility restoration at controls far below the forces they need.
+/// 7102`, instance 0, full) whose pitch-over turn `pitch-over+, roll+`
+/// enters feasibility restoration at controls far below the forces they need.
 const WIDE_FULL_RESTORED: &str = r#"
 [body]
 semi_axes = [4.095629706014291, 0.4747679192381311, 0.795253894671413]
@@ -1622,15 +1635,28 @@ fn a_restoration_moves_the_controls_in_their_own_units_and_reaches_an_optimum() 
     let line = nlp.guess(Guess::Linear, None);
     let r_line = dmoc::sqp::solve(&mut nlp, &Start::cold(line), &Settings::default()).unwrap();
     assert_eq!(r_line.status, Status::Optimal, "{}", r_line.message);
-    // Before Moré's column scaling this start's restoration could not move
-    // the controls (their Jacobian columns `h/4 B` are about 10⁻⁵ of the
-    // positions' `M/h`): the solve ended `numerical_error` after 100
-    // iterations with the controls still near zero (objective 5.9e-5).
-    let x = turn_start(&nlp, "pitch-over+, roll-");
+    // The optimum its mirror image `pitch-over-, roll+` reaches, without restoration.
+    let mirror = turn_start(&nlp, "pitch-over-, roll+");
+    let r_mirror = dmoc::sqp::solve(&mut nlp, &Start::cold(mirror), &Settings::default()).unwrap();
+    assert_eq!(r_mirror.status, Status::Optimal, "{}", r_mirror.message);
+    assert!(
+        r_mirror
+            .log
+            .iter()
+            .all(|l| l.step_kind != Some(StepKind::Restoration))
+    );
+    // Before Moré's column scaling the restoration of `pitch-over+, roll-`
+    // could not move the controls (their Jacobian columns `h/4 B` are about
+    // 10⁻⁵ of the positions' `M/h`): the solve ended `numerical_error`
+    // after 100 iterations with the controls still near zero (objective
+    // 5.9e-5). That start no longer needs restoration (since the symmetric
+    // Hessians of `dmoc::sym_dual`); `pitch-over+, roll+` does, from its
+    // first iteration.
+    let x = turn_start(&nlp, "pitch-over+, roll+");
     let r = dmoc::sqp::solve(&mut nlp, &Start::cold(x.clone()), &Settings::default()).unwrap();
     eprintln!(
-        "pitch-over+, roll-: {} after {} iterations, objective {:.6} (straight line {:.6})",
-        r.status, r.iterations, r.objective, r_line.objective
+        "pitch-over+, roll+: {} after {} iterations, objective {:.6} (its mirror image {:.6}, the straight line {:.6})",
+        r.status, r.iterations, r.objective, r_mirror.objective, r_line.objective
     );
     assert_eq!(r.status, Status::Optimal, "{}", r.message);
     assert!(
@@ -1640,10 +1666,10 @@ fn a_restoration_moves_the_controls_in_their_own_units_and_reaches_an_optimum() 
         "the start no longer goes through restoration: the test lost its point"
     );
     assert!(
-        (r.objective - r_line.objective).abs() <= 1e-9 * r_line.objective,
+        (r.objective - r_mirror.objective).abs() <= 1e-9 * r_mirror.objective,
         "{} vs {}",
         r.objective,
-        r_line.objective
+        r_mirror.objective
     );
     through_the_fish_api(&inst, &mut nlp, &x, r.objective);
 }

@@ -16,16 +16,18 @@
 //! - [`Order::Hessian`]: plus Hessians (`Dual2Vec<f64, K>`);
 //! - [`scalar_jet3`] / [`vector_jet3`]: plus the third derivative contracted
 //!   with a direction `w`, `D³f[w]`, needed by the exact Hessian of the NLP
-//!   Lagrangian (`Dual2Vec<Dual64, K>`, the inner dual carrying `w`).
+//!   Lagrangian ([`SymDual2<K>`], the symmetric-Hessian hyper-dual whose
+//!   inner dual carries `w`).
 //!
 //! What does not live here: the meaning of the local vectors (see
 //! [`crate::system`]) and the chain rule through the discrete Lagrangian (see
 //! [`crate::discrete_lagrangian`]).
 
 use nalgebra::Const;
-use num_dual::{Dual2Vec, Dual64, DualVec};
+use num_dual::{Dual2Vec, DualVec};
 
 use crate::scalar::{Dual, Real};
+use crate::sym_dual::SymDual2;
 
 /// How many derivatives to compute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -272,22 +274,15 @@ pub fn scalar_jet3<const K: usize, F: ScalarFn>(
     debug_assert_eq!(out.dim(), n);
     debug_assert_eq!(w.len(), n);
     out.clear();
-    let seed = |a: usize, i: usize| {
-        Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
-    };
+    let seed = |a: usize, i: usize| Real(SymDual2::<K>::variable(x[i], w[i], a));
     let y = with_seeded(x, active, seed, |xs| f.eval(xs)).0;
     out.value = y.re.re;
-    if let Some(g) = y.v1.0 {
-        for (a, &i) in active.iter().enumerate() {
-            out.grad[i] = g[a].re;
-        }
-    }
-    if let Some(h) = y.v2.0 {
-        for (a, &i) in active.iter().enumerate() {
-            for (b, &j) in active.iter().enumerate() {
-                out.hess[i * n + j] = h[(a, b)].re;
-                out.third[i * n + j] = h[(a, b)].eps;
-            }
+    for (a, &i) in active.iter().enumerate() {
+        out.grad[i] = y.grad[a].re;
+        for (b, &j) in active.iter().enumerate() {
+            let h = y.hessian(a, b);
+            out.hess[i * n + j] = h.re;
+            out.third[i * n + j] = h.eps;
         }
     }
 }
@@ -369,25 +364,19 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
     debug_assert_eq!(out.dim(), n);
     out.clear(Order::Hessian);
     out.zero_third();
-    let seed = |a: usize, i: usize| {
-        Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
-    };
+    let seed = |a: usize, i: usize| Real(SymDual2::<K>::variable(x[i], w[i], a));
     let mut ys = vec![Real::constant(0.0); m];
     with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
     for (r, y) in ys.into_iter().enumerate() {
-        out.value[r] = y.0.re.re;
-        if let Some(g) = y.0.v1.0 {
-            for (a, &i) in active.iter().enumerate() {
-                out.jac[r * n + i] = g[a].re;
-            }
-        }
-        if let Some(h) = y.0.v2.0 {
-            let off = r * n * n;
-            for (a, &i) in active.iter().enumerate() {
-                for (b, &j) in active.iter().enumerate() {
-                    out.hess[off + i * n + j] = h[(a, b)].re;
-                    out.third[off + i * n + j] = h[(a, b)].eps;
-                }
+        let y = y.0;
+        out.value[r] = y.re.re;
+        let off = r * n * n;
+        for (a, &i) in active.iter().enumerate() {
+            out.jac[r * n + i] = y.grad[a].re;
+            for (b, &j) in active.iter().enumerate() {
+                let h = y.hessian(a, b);
+                out.hess[off + i * n + j] = h.re;
+                out.third[off + i * n + j] = h.eps;
             }
         }
     }
@@ -508,27 +497,25 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
     );
     match (order, w) {
         (_, Some(w)) => {
-            let seed = |a: usize, i: usize| {
-                Real(Dual2Vec::<Dual64, Const<K>>::from_re(Dual64::new(x[i], w[i])).derivative(a))
-            };
+            let seed = |a: usize, i: usize| Real(SymDual2::<K>::variable(x[i], w[i], a));
             let mut ys = [Real::constant(0.0); M];
             with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re.re;
-                let (g, h) = (&y.v1.0, &y.v2.0);
-                if y.re.re == 0.0 && g.is_none() && h.is_none() {
+                // All parts exactly zero: as good as identically zero (it adds nothing).
+                if y.is_zero() {
                     continue;
                 }
                 out.live.push(r);
-                put_row(
-                    &mut out.jac[r * K..(r + 1) * K],
-                    g.as_ref().map(|g| g.as_slice()),
-                    |d: Dual64| d.re,
-                );
-                let sq = r * K * K..(r + 1) * K * K;
-                put_square(&mut out.hess[sq.clone()], h, |d: Dual64| d.re);
-                put_square(&mut out.third[sq], h, |d: Dual64| d.eps);
+                for a in 0..K {
+                    out.jac[r * K + a] = y.grad[a].re;
+                    for b in 0..K {
+                        let h = y.hessian(a, b);
+                        out.hess[(r * K + a) * K + b] = h.re;
+                        out.third[(r * K + a) * K + b] = h.eps;
+                    }
+                }
             }
         }
         (Order::Value, None) => {

@@ -29,6 +29,7 @@ pub mod resolution;
 pub mod rotation;
 pub mod scalar;
 pub mod sqp;
+pub mod sym_dual;
 pub mod system;
 pub mod transcription;
 

@@ -18,10 +18,276 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 
 use num_dual::DualNum;
 
+use crate::sym_dual::SymDual2;
+
 /// A number type the expressions of a problem file can be evaluated in:
-/// `f64` itself or any num-dual number over `f64`.
-pub trait Dual: DualNum<Primitive = f64> + Copy + Send + Sync {}
-impl<T: DualNum<Primitive = f64> + Copy + Send + Sync> Dual for T {}
+/// `f64` itself, any num-dual number over `f64`, or this crate's
+/// [`SymDual2`]. The operations [`Real`] offers, and no more.
+pub trait Dual:
+    Copy
+    + Send
+    + Sync
+    + fmt::Debug
+    + fmt::Display
+    + PartialEq
+    + PartialOrd
+    + From<f64>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + 'static
+{
+    /// The value, without derivatives.
+    fn re(&self) -> f64;
+    /// `c + x`.
+    #[inline]
+    fn f64_add(c: f64, x: Self) -> Self {
+        Self::from(c) + x
+    }
+    /// `c − x`.
+    #[inline]
+    fn f64_sub(c: f64, x: Self) -> Self {
+        Self::from(c) - x
+    }
+    /// `c x`.
+    #[inline]
+    fn f64_mul(c: f64, x: Self) -> Self {
+        Self::from(c) * x
+    }
+    /// `c / x`.
+    #[inline]
+    fn f64_div(c: f64, x: Self) -> Self {
+        Self::from(c) / x
+    }
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Sine and cosine together.
+    fn sin_cos(self) -> (Self, Self);
+    /// Tangent.
+    fn tan(self) -> Self;
+    /// Arcsine.
+    fn asin(self) -> Self;
+    /// Arccosine.
+    fn acos(self) -> Self;
+    /// Arctangent.
+    fn atan(self) -> Self;
+    /// Four-quadrant arctangent of `self / x`.
+    fn atan2(self, x: Self) -> Self;
+    /// Hyperbolic sine.
+    fn sinh(self) -> Self;
+    /// Hyperbolic cosine.
+    fn cosh(self) -> Self;
+    /// Hyperbolic tangent.
+    fn tanh(self) -> Self;
+    /// Exponential.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Cube root.
+    fn cbrt(self) -> Self;
+    /// Integer power.
+    fn powi(self, n: i32) -> Self;
+    /// Real power with a constant exponent.
+    fn powf(self, n: f64) -> Self;
+    /// Reciprocal.
+    fn recip(self) -> Self;
+    /// Absolute value (`−self` at 0, as num-dual).
+    fn abs(self) -> Self;
+}
+
+impl<T: DualNum<Primitive = f64> + Copy + Send + Sync> Dual for T {
+    #[inline]
+    fn re(&self) -> f64 {
+        num_dual::DualStruct::re(self)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        DualNum::sin(&self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        DualNum::cos(&self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        DualNum::sin_cos(&self)
+    }
+    #[inline]
+    fn tan(self) -> Self {
+        DualNum::tan(&self)
+    }
+    #[inline]
+    fn asin(self) -> Self {
+        DualNum::asin(&self)
+    }
+    #[inline]
+    fn acos(self) -> Self {
+        DualNum::acos(&self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        DualNum::atan(&self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        DualNum::atan2(&self, x)
+    }
+    #[inline]
+    fn sinh(self) -> Self {
+        DualNum::sinh(&self)
+    }
+    #[inline]
+    fn cosh(self) -> Self {
+        DualNum::cosh(&self)
+    }
+    #[inline]
+    fn tanh(self) -> Self {
+        DualNum::tanh(&self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        DualNum::exp(&self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        DualNum::ln(&self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        DualNum::sqrt(&self)
+    }
+    #[inline]
+    fn cbrt(self) -> Self {
+        DualNum::cbrt(&self)
+    }
+    #[inline]
+    fn powi(self, n: i32) -> Self {
+        DualNum::powi(&self, n)
+    }
+    #[inline]
+    fn powf(self, n: f64) -> Self {
+        DualNum::powf(&self, n)
+    }
+    #[inline]
+    fn recip(self) -> Self {
+        DualNum::recip(&self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        num_traits::Signed::abs(&self)
+    }
+}
+
+/// `SymDual2` is not a num-dual number (the blanket impl above does not
+/// reach it); its operations live in [`crate::sym_dual`].
+impl<const K: usize> Dual for SymDual2<K> {
+    #[inline]
+    fn re(&self) -> f64 {
+        self.re.re
+    }
+    #[inline]
+    fn f64_add(c: f64, x: Self) -> Self {
+        x + c
+    }
+    #[inline]
+    fn f64_sub(c: f64, x: Self) -> Self {
+        -x + c
+    }
+    #[inline]
+    fn f64_mul(c: f64, x: Self) -> Self {
+        x * c
+    }
+    #[inline]
+    fn f64_div(c: f64, x: Self) -> Self {
+        SymDual2::recip(&x) * c
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        SymDual2::sin(&self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        SymDual2::cos(&self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        SymDual2::sin_cos(&self)
+    }
+    #[inline]
+    fn tan(self) -> Self {
+        SymDual2::tan(&self)
+    }
+    #[inline]
+    fn asin(self) -> Self {
+        SymDual2::asin(&self)
+    }
+    #[inline]
+    fn acos(self) -> Self {
+        SymDual2::acos(&self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        SymDual2::atan(&self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        SymDual2::atan2(&self, &x)
+    }
+    #[inline]
+    fn sinh(self) -> Self {
+        SymDual2::sinh(&self)
+    }
+    #[inline]
+    fn cosh(self) -> Self {
+        SymDual2::cosh(&self)
+    }
+    #[inline]
+    fn tanh(self) -> Self {
+        SymDual2::tanh(&self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        SymDual2::exp(&self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        SymDual2::ln(&self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        SymDual2::sqrt(&self)
+    }
+    #[inline]
+    fn cbrt(self) -> Self {
+        SymDual2::cbrt(&self)
+    }
+    #[inline]
+    fn powi(self, n: i32) -> Self {
+        SymDual2::powi(&self, n)
+    }
+    #[inline]
+    fn powf(self, n: f64) -> Self {
+        SymDual2::powf(&self, n)
+    }
+    #[inline]
+    fn recip(self) -> Self {
+        SymDual2::recip(&self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        SymDual2::abs(&self)
+    }
+}
 
 /// A real number carrying exact derivatives of kind `D` (plain `f64` for values only).
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
@@ -37,93 +303,93 @@ impl<D: Dual> Real<D> {
     /// The value, without derivatives.
     #[inline]
     pub fn re(&self) -> f64 {
-        self.0.re()
+        Dual::re(&self.0)
     }
     /// Sine.
     #[inline]
     pub fn sin(self) -> Self {
-        Real(self.0.sin())
+        Real(Dual::sin(self.0))
     }
     /// Cosine.
     #[inline]
     pub fn cos(self) -> Self {
-        Real(self.0.cos())
+        Real(Dual::cos(self.0))
     }
     /// Sine and cosine together.
     #[inline]
     pub fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = self.0.sin_cos();
+        let (s, c) = Dual::sin_cos(self.0);
         (Real(s), Real(c))
     }
     /// Tangent.
     #[inline]
     pub fn tan(self) -> Self {
-        Real(self.0.tan())
+        Real(Dual::tan(self.0))
     }
     /// Arcsine.
     #[inline]
     pub fn asin(self) -> Self {
-        Real(self.0.asin())
+        Real(Dual::asin(self.0))
     }
     /// Arccosine.
     #[inline]
     pub fn acos(self) -> Self {
-        Real(self.0.acos())
+        Real(Dual::acos(self.0))
     }
     /// Arctangent.
     #[inline]
     pub fn atan(self) -> Self {
-        Real(self.0.atan())
+        Real(Dual::atan(self.0))
     }
     /// Four-quadrant arctangent of `self / other`.
     #[inline]
     pub fn atan2(self, other: Self) -> Self {
-        Real(self.0.atan2(other.0))
+        Real(Dual::atan2(self.0, other.0))
     }
     /// Hyperbolic sine.
     #[inline]
     pub fn sinh(self) -> Self {
-        Real(self.0.sinh())
+        Real(Dual::sinh(self.0))
     }
     /// Hyperbolic cosine.
     #[inline]
     pub fn cosh(self) -> Self {
-        Real(self.0.cosh())
+        Real(Dual::cosh(self.0))
     }
     /// Hyperbolic tangent.
     #[inline]
     pub fn tanh(self) -> Self {
-        Real(self.0.tanh())
+        Real(Dual::tanh(self.0))
     }
     /// Exponential.
     #[inline]
     pub fn exp(self) -> Self {
-        Real(self.0.exp())
+        Real(Dual::exp(self.0))
     }
     /// Natural logarithm.
     #[inline]
     pub fn ln(self) -> Self {
-        Real(self.0.ln())
+        Real(Dual::ln(self.0))
     }
     /// Square root.
     #[inline]
     pub fn sqrt(self) -> Self {
-        Real(self.0.sqrt())
+        Real(Dual::sqrt(self.0))
     }
     /// Cube root.
     #[inline]
     pub fn cbrt(self) -> Self {
-        Real(self.0.cbrt())
+        Real(Dual::cbrt(self.0))
     }
     /// Integer power.
     #[inline]
     pub fn powi(self, n: i32) -> Self {
-        Real(self.0.powi(n))
+        Real(Dual::powi(self.0, n))
     }
     /// Real power with a constant exponent.
     #[inline]
     pub fn powf(self, n: f64) -> Self {
-        Real(self.0.powf(n))
+        Real(Dual::powf(self.0, n))
     }
     /// `self * self`.
     #[inline]
@@ -133,12 +399,12 @@ impl<D: Dual> Real<D> {
     /// Reciprocal `1 / self`.
     #[inline]
     pub fn recip(self) -> Self {
-        Real(self.0.recip())
+        Real(Dual::recip(self.0))
     }
     /// Absolute value (not differentiable at 0).
     #[inline]
     pub fn abs(self) -> Self {
-        Real(num_traits::Signed::abs(&self.0))
+        Real(Dual::abs(self.0))
     }
     /// `sqrt(self² + other²)`.
     #[inline]
@@ -175,7 +441,7 @@ impl<D: Dual> fmt::Display for Real<D> {
 }
 
 macro_rules! binary_ops {
-    ($($trait:ident $method:ident $assign_trait:ident $assign_method:ident $op:tt;)*) => {$(
+    ($($trait:ident $method:ident $assign_trait:ident $assign_method:ident $op:tt $left:ident;)*) => {$(
         impl<D: Dual> $trait for Real<D> {
             type Output = Real<D>;
             #[inline]
@@ -194,7 +460,7 @@ macro_rules! binary_ops {
             type Output = Real<D>;
             #[inline]
             fn $method(self, rhs: Real<D>) -> Real<D> {
-                Real(D::from(self) $op rhs.0)
+                Real(D::$left(self, rhs.0))
             }
         }
         impl<D: Dual> $assign_trait for Real<D> {
@@ -213,10 +479,10 @@ macro_rules! binary_ops {
 }
 
 binary_ops! {
-    Add add AddAssign add_assign +;
-    Sub sub SubAssign sub_assign -;
-    Mul mul MulAssign mul_assign *;
-    Div div DivAssign div_assign /;
+    Add add AddAssign add_assign + f64_add;
+    Sub sub SubAssign sub_assign - f64_sub;
+    Mul mul MulAssign mul_assign * f64_mul;
+    Div div DivAssign div_assign / f64_div;
 }
 
 impl<D: Dual> Neg for Real<D> {

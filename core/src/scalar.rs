@@ -105,70 +105,29 @@ pub trait Dual:
     fn abs(self) -> Self;
 }
 
+/// The unary functions of [`Dual`], each forwarded to `$via::f(&self)`.
+macro_rules! forward_unary {
+    ($via:ident: $($f:ident),*) => {$(
+        #[inline]
+        fn $f(self) -> Self {
+            $via::$f(&self)
+        }
+    )*};
+}
+
 impl<T: DualNum<Primitive = f64> + Copy + Send + Sync> Dual for T {
     #[inline]
     fn re(&self) -> f64 {
         num_dual::DualStruct::re(self)
     }
-    #[inline]
-    fn sin(self) -> Self {
-        DualNum::sin(&self)
-    }
-    #[inline]
-    fn cos(self) -> Self {
-        DualNum::cos(&self)
-    }
+    forward_unary!(DualNum: sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, exp, ln, sqrt, cbrt, recip);
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         DualNum::sin_cos(&self)
     }
     #[inline]
-    fn tan(self) -> Self {
-        DualNum::tan(&self)
-    }
-    #[inline]
-    fn asin(self) -> Self {
-        DualNum::asin(&self)
-    }
-    #[inline]
-    fn acos(self) -> Self {
-        DualNum::acos(&self)
-    }
-    #[inline]
-    fn atan(self) -> Self {
-        DualNum::atan(&self)
-    }
-    #[inline]
     fn atan2(self, x: Self) -> Self {
         DualNum::atan2(&self, x)
-    }
-    #[inline]
-    fn sinh(self) -> Self {
-        DualNum::sinh(&self)
-    }
-    #[inline]
-    fn cosh(self) -> Self {
-        DualNum::cosh(&self)
-    }
-    #[inline]
-    fn tanh(self) -> Self {
-        DualNum::tanh(&self)
-    }
-    #[inline]
-    fn exp(self) -> Self {
-        DualNum::exp(&self)
-    }
-    #[inline]
-    fn ln(self) -> Self {
-        DualNum::ln(&self)
-    }
-    #[inline]
-    fn sqrt(self) -> Self {
-        DualNum::sqrt(&self)
-    }
-    #[inline]
-    fn cbrt(self) -> Self {
-        DualNum::cbrt(&self)
     }
     #[inline]
     fn powi(self, n: i32) -> Self {
@@ -177,10 +136,6 @@ impl<T: DualNum<Primitive = f64> + Copy + Send + Sync> Dual for T {
     #[inline]
     fn powf(self, n: f64) -> Self {
         DualNum::powf(&self, n)
-    }
-    #[inline]
-    fn recip(self) -> Self {
-        DualNum::recip(&self)
     }
     #[inline]
     fn abs(self) -> Self {
@@ -211,65 +166,14 @@ impl<const K: usize> Dual for SymDual2<K> {
     fn f64_div(c: f64, x: Self) -> Self {
         SymDual2::recip(&x) * c
     }
-    #[inline]
-    fn sin(self) -> Self {
-        SymDual2::sin(&self)
-    }
-    #[inline]
-    fn cos(self) -> Self {
-        SymDual2::cos(&self)
-    }
+    forward_unary!(SymDual2: sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, exp, ln, sqrt, cbrt, recip);
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         SymDual2::sin_cos(&self)
     }
     #[inline]
-    fn tan(self) -> Self {
-        SymDual2::tan(&self)
-    }
-    #[inline]
-    fn asin(self) -> Self {
-        SymDual2::asin(&self)
-    }
-    #[inline]
-    fn acos(self) -> Self {
-        SymDual2::acos(&self)
-    }
-    #[inline]
-    fn atan(self) -> Self {
-        SymDual2::atan(&self)
-    }
-    #[inline]
     fn atan2(self, x: Self) -> Self {
         SymDual2::atan2(&self, &x)
-    }
-    #[inline]
-    fn sinh(self) -> Self {
-        SymDual2::sinh(&self)
-    }
-    #[inline]
-    fn cosh(self) -> Self {
-        SymDual2::cosh(&self)
-    }
-    #[inline]
-    fn tanh(self) -> Self {
-        SymDual2::tanh(&self)
-    }
-    #[inline]
-    fn exp(self) -> Self {
-        SymDual2::exp(&self)
-    }
-    #[inline]
-    fn ln(self) -> Self {
-        SymDual2::ln(&self)
-    }
-    #[inline]
-    fn sqrt(self) -> Self {
-        SymDual2::sqrt(&self)
-    }
-    #[inline]
-    fn cbrt(self) -> Self {
-        SymDual2::cbrt(&self)
     }
     #[inline]
     fn powi(self, n: i32) -> Self {
@@ -278,10 +182,6 @@ impl<const K: usize> Dual for SymDual2<K> {
     #[inline]
     fn powf(self, n: f64) -> Self {
         SymDual2::powf(&self, n)
-    }
-    #[inline]
-    fn recip(self) -> Self {
-        SymDual2::recip(&self)
     }
     #[inline]
     fn abs(self) -> Self {

@@ -388,9 +388,10 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
 /// active set.
 ///
 /// Only the outputs a kernel was asked for are filled; of those, [`live`]
-/// lists the ones that are not identically zero at this point (a structural
-/// zero of a block-diagonal mass matrix is a constant with no derivative
-/// parts), so that chain rules can skip the rest.
+/// lists the ones with a nonzero value or derivative at this point (a
+/// structural zero of a block-diagonal mass matrix is a constant with no
+/// derivative parts), so that chain rules can skip the rest: an output zero
+/// in every part they read adds nothing.
 ///
 /// [`live`]: CompactJet::live
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -407,9 +408,9 @@ pub struct CompactJet {
     pub hess: Vec<f64>,
     /// D³f_r[w] restricted to the active set (m × k × k).
     pub third: Vec<f64>,
-    /// The filled outputs that are not identically zero, in the order asked
-    /// for: only their derivatives are written (an identically zero output's
-    /// are zero, and left as they were).
+    /// The filled outputs with a nonzero part, in the order asked for: only
+    /// their derivatives are written (the others' are zero, and left as they
+    /// were).
     pub live: Vec<usize>,
 }
 

@@ -13,18 +13,20 @@
 //! Orders:
 //! - [`Order::Value`]: plain `f64`;
 //! - [`Order::Gradient`]: value and gradient/Jacobian (`DualVec<f64, K>`);
-//! - [`Order::Hessian`]: plus Hessians (`Dual2Vec<f64, K>`);
+//! - [`Order::Hessian`]: plus Hessians (`SymDual2<f64, K>`, symmetric:
+//!   its upper triangle computed, the lower one read from it);
 //! - [`scalar_jet3`] / [`vector_jet3`]: plus the third derivative contracted
 //!   with a direction `w`, `D³f[w]`, needed by the exact Hessian of the NLP
-//!   Lagrangian ([`SymDual2<K>`], the symmetric-Hessian hyper-dual whose
-//!   inner dual carries `w`).
+//!   Lagrangian (`SymDual2<Dual64, K>`, whose parts carry `w`).
+//!
+//! [`SymDual2`] is this crate's own hyper-dual number ([`crate::sym_dual`]).
 //!
 //! What does not live here: the meaning of the local vectors (see
 //! [`crate::system`]) and the chain rule through the discrete Lagrangian (see
 //! [`crate::discrete_lagrangian`]).
 
 use nalgebra::Const;
-use num_dual::{Dual2Vec, DualVec};
+use num_dual::{Dual64, DualVec};
 
 use crate::scalar::{Dual, Real};
 use crate::sym_dual::SymDual2;
@@ -238,20 +240,13 @@ pub fn scalar_jet<const K: usize, F: ScalarFn>(
             }
         }
         Order::Hessian => {
-            let seed =
-                |a: usize, i: usize| Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            let seed = |a: usize, i: usize| Real(SymDual2::<f64, K>::variable(x[i], a));
             let y = with_seeded(x, active, seed, |xs| f.eval(xs)).0;
             out.value = y.re;
-            if let Some(g) = y.v1.0 {
-                for (a, &i) in active.iter().enumerate() {
-                    out.grad[i] = g[a];
-                }
-            }
-            if let Some(h) = y.v2.0 {
-                for (a, &i) in active.iter().enumerate() {
-                    for (b, &j) in active.iter().enumerate() {
-                        out.hess[i * n + j] = h[(a, b)];
-                    }
+            for (a, &i) in active.iter().enumerate() {
+                out.grad[i] = y.grad[a];
+                for (b, &j) in active.iter().enumerate() {
+                    out.hess[i * n + j] = y.hessian(a, b);
                 }
             }
         }
@@ -274,7 +269,7 @@ pub fn scalar_jet3<const K: usize, F: ScalarFn>(
     debug_assert_eq!(out.dim(), n);
     debug_assert_eq!(w.len(), n);
     out.clear();
-    let seed = |a: usize, i: usize| Real(SymDual2::<K>::variable(x[i], w[i], a));
+    let seed = |a: usize, i: usize| Real(SymDual2::<Dual64, K>::variable_along(x[i], w[i], a));
     let y = with_seeded(x, active, seed, |xs| f.eval(xs)).0;
     out.value = y.re.re;
     for (a, &i) in active.iter().enumerate() {
@@ -326,23 +321,17 @@ pub fn vector_jet<const K: usize, F: VectorFn>(
             }
         }
         Order::Hessian => {
-            let seed =
-                |a: usize, i: usize| Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            let seed = |a: usize, i: usize| Real(SymDual2::<f64, K>::variable(x[i], a));
             let mut ys = vec![Real::constant(0.0); m];
             with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for (r, y) in ys.into_iter().enumerate() {
-                out.value[r] = y.0.re;
-                if let Some(g) = y.0.v1.0 {
-                    for (a, &i) in active.iter().enumerate() {
-                        out.jac[r * n + i] = g[a];
-                    }
-                }
-                if let Some(h) = y.0.v2.0 {
-                    let block = &mut out.hess[r * n * n..(r + 1) * n * n];
-                    for (a, &i) in active.iter().enumerate() {
-                        for (b, &j) in active.iter().enumerate() {
-                            block[i * n + j] = h[(a, b)];
-                        }
+                let y = y.0;
+                out.value[r] = y.re;
+                let block = &mut out.hess[r * n * n..(r + 1) * n * n];
+                for (a, &i) in active.iter().enumerate() {
+                    out.jac[r * n + i] = y.grad[a];
+                    for (b, &j) in active.iter().enumerate() {
+                        block[i * n + j] = y.hessian(a, b);
                     }
                 }
             }
@@ -364,7 +353,7 @@ pub fn vector_jet3<const K: usize, F: VectorFn>(
     debug_assert_eq!(out.dim(), n);
     out.clear(Order::Hessian);
     out.zero_third();
-    let seed = |a: usize, i: usize| Real(SymDual2::<K>::variable(x[i], w[i], a));
+    let seed = |a: usize, i: usize| Real(SymDual2::<Dual64, K>::variable_along(x[i], w[i], a));
     let mut ys = vec![Real::constant(0.0); m];
     with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
     for (r, y) in ys.into_iter().enumerate() {
@@ -444,24 +433,6 @@ impl CompactJet {
     }
 }
 
-/// Copies a `K × K` block row-major into `dst`, or zeros it when absent.
-fn put_square<const K: usize, T: Copy>(
-    dst: &mut [f64],
-    src: &Option<nalgebra::SMatrix<T, K, K>>,
-    part: impl Fn(T) -> f64,
-) {
-    match src {
-        Some(m) => {
-            for a in 0..K {
-                for b in 0..K {
-                    dst[a * K + b] = part(m[(a, b)]);
-                }
-            }
-        }
-        None => dst.fill(0.0),
-    }
-}
-
 /// Copies a gradient into `dst`, or zeros it when absent.
 fn put_row<T: Copy>(dst: &mut [f64], src: Option<&[T]>, part: impl Fn(T) -> f64) {
     match src {
@@ -492,13 +463,10 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
     out.live.clear();
     // Only the levels the order asks for are written (and read by the
     // callers): a value-only evaluation does not touch the derivative arrays.
-    let (want_g, want_h) = (
-        order >= Order::Gradient || w.is_some(),
-        order >= Order::Hessian || w.is_some(),
-    );
     match (order, w) {
         (_, Some(w)) => {
-            let seed = |a: usize, i: usize| Real(SymDual2::<K>::variable(x[i], w[i], a));
+            let seed =
+                |a: usize, i: usize| Real(SymDual2::<Dual64, K>::variable_along(x[i], w[i], a));
             let mut ys = [Real::constant(0.0); M];
             with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
@@ -541,35 +509,30 @@ pub fn vector_jet_compact<const K: usize, const M: usize, F: VectorFn>(
                     continue;
                 }
                 out.live.push(r);
-                if want_g {
-                    put_row(
-                        &mut out.jac[r * K..(r + 1) * K],
-                        y.eps.0.as_ref().map(|g| g.as_slice()),
-                        |d: f64| d,
-                    );
-                }
+                put_row(
+                    &mut out.jac[r * K..(r + 1) * K],
+                    y.eps.0.as_ref().map(|g| g.as_slice()),
+                    |d: f64| d,
+                );
             }
         }
         (Order::Hessian, None) => {
-            let seed =
-                |a: usize, i: usize| Real(Dual2Vec::<f64, Const<K>>::from_re(x[i]).derivative(a));
+            let seed = |a: usize, i: usize| Real(SymDual2::<f64, K>::variable(x[i], a));
             let mut ys = [Real::constant(0.0); M];
             with_seeded(x, active, seed, |xs| f.eval(xs, &mut ys));
             for &r in outputs {
                 let y = &ys[r].0;
                 out.value[r] = y.re;
-                let (g, h) = (&y.v1.0, &y.v2.0);
-                if y.re == 0.0 && g.is_none() && h.is_none() {
+                // All parts exactly zero: as good as identically zero (it adds nothing).
+                if y.is_zero() {
                     continue;
                 }
                 out.live.push(r);
-                put_row(
-                    &mut out.jac[r * K..(r + 1) * K],
-                    g.as_ref().map(|g| g.as_slice()),
-                    |d: f64| d,
-                );
-                if want_h {
-                    put_square(&mut out.hess[r * K * K..(r + 1) * K * K], h, |d: f64| d);
+                for a in 0..K {
+                    out.jac[r * K + a] = y.grad[a];
+                    for b in 0..K {
+                        out.hess[(r * K + a) * K + b] = y.hessian(a, b);
+                    }
                 }
             }
         }

@@ -80,11 +80,19 @@ pub mod __private {
         fn into_matrix(self) -> [[Real<D>; M]; N];
     }
 
-    impl<D: Dual, E: Into<Real<D>> + Copy, const N: usize, const M: usize> IntoMatrix<D, N, M>
-        for [[E; M]; N]
-    {
+    /// Already the matrix: returned as it is (a mass matrix of hyper-dual
+    /// numbers is kilobytes; mapping it entry by entry copied it whole).
+    impl<D: Dual, const N: usize, const M: usize> IntoMatrix<D, N, M> for [[Real<D>; M]; N] {
+        #[inline(always)]
         fn into_matrix(self) -> [[Real<D>; M]; N] {
-            self.map(|row| row.map(Into::into))
+            self
+        }
+    }
+
+    /// A constant matrix.
+    impl<D: Dual, const N: usize, const M: usize> IntoMatrix<D, N, M> for [[f64; M]; N] {
+        fn into_matrix(self) -> [[Real<D>; M]; N] {
+            self.map(|row| row.map(Real::constant))
         }
     }
 

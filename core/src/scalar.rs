@@ -18,7 +18,7 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 
 use num_dual::DualNum;
 
-use crate::sym_dual::SymDual2;
+use crate::sym_dual::{Part, SymDual2};
 
 /// A number type the expressions of a problem file can be evaluated in:
 /// `f64` itself, any num-dual number over `f64`, or this crate's
@@ -64,6 +64,12 @@ pub trait Dual:
     #[inline]
     fn f64_div(c: f64, x: Self) -> Self {
         Self::from(c) / x
+    }
+    /// `½ (a + b)`, the symmetric part of a pair of matrix entries; exactly
+    /// `a` when the two are the same number (bit for bit the same result).
+    #[inline]
+    fn symmetrized(a: Self, b: Self) -> Self {
+        (a + b) * 0.5
     }
     /// Sine.
     fn sin(self) -> Self;
@@ -145,10 +151,10 @@ impl<T: DualNum<Primitive = f64> + Copy + Send + Sync> Dual for T {
 
 /// `SymDual2` is not a num-dual number (the blanket impl above does not
 /// reach it); its operations live in [`crate::sym_dual`].
-impl<const K: usize> Dual for SymDual2<K> {
+impl<T: Part, const K: usize> Dual for SymDual2<T, K> {
     #[inline]
     fn re(&self) -> f64 {
-        self.re.re
+        num_dual::DualStruct::re(&self.re)
     }
     #[inline]
     fn f64_add(c: f64, x: Self) -> Self {
@@ -165,6 +171,12 @@ impl<const K: usize> Dual for SymDual2<K> {
     #[inline]
     fn f64_div(c: f64, x: Self) -> Self {
         SymDual2::recip(&x) * c
+    }
+    /// The same number in every part (the mirrored entries of a symmetric
+    /// matrix) is returned as it is, without the sum and the halving.
+    #[inline]
+    fn symmetrized(a: Self, b: Self) -> Self {
+        if a == b { a } else { (a + b) * 0.5 }
     }
     forward_unary!(SymDual2: sin, cos, tan, asin, acos, atan, sinh, cosh, tanh, exp, ln, sqrt, cbrt, recip);
     #[inline]
@@ -445,5 +457,26 @@ mod tests {
         let v = r * Vector2::new(Real::constant(1.0), Real::constant(0.0));
         assert!((v[0].re() - 0.3f64.cos()).abs() < 1e-15);
         assert!((v[1].0.eps - 0.3f64.cos()).abs() < 1e-15);
+    }
+
+    /// The symmetric part of a pair: the pair's mean, and for the same
+    /// hyper-dual number in every part exactly that number.
+    #[test]
+    fn symmetrized_is_the_mean_and_a_mirrored_pair_itself() {
+        use crate::sym_dual::SymDual2;
+        let (x, y) = (
+            SymDual2::<Dual64, 2>::variable_along(0.3, 0.7, 0),
+            SymDual2::<Dual64, 2>::variable_along(-1.1, 0.2, 1),
+        );
+        let p = x * y.sin() + y;
+        let q = x * y.cos();
+        assert_eq!(Dual::symmetrized(p, p), p);
+        let mean = Dual::symmetrized(p, q);
+        assert_eq!(mean, (p + q) * 0.5);
+        assert!(mean != p && mean != q);
+        // For num-dual's numbers (equal when their values are) and `f64`, the mean.
+        let (a, b) = (Dual64::new(1.0, 2.0), Dual64::new(1.0, 4.0));
+        assert_eq!(Dual::symmetrized(a, b).eps, 3.0);
+        assert_eq!(Dual::symmetrized(0.25f64, 0.75), 0.5);
     }
 }

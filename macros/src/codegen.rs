@@ -675,7 +675,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                         for i in 0..#n {
                             out[i * #n + i] = mm[i][i];
                             for j in i + 1..#n {
-                                out[i * #n + j] = (mm[i][j] + mm[j][i]) * 0.5;
+                                out[i * #n + j] = #k::Real(#k::Dual::symmetrized(mm[i][j].0, mm[j][i].0));
                             }
                         }
                     }

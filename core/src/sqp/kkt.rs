@@ -83,58 +83,121 @@ pub struct KktPattern {
 impl KktPattern {
     /// Builds the pattern of `K` for an NLP with `n` variables, `m` constraints and `structure`.
     ///
-    /// Linear in the number of structure values: every Hessian (upper half)
-    /// and Jacobian value is a *request* for the slot of its `(row, col)`
-    /// entry ([`for_each_request`]); two counting sorts (by row, then stably
-    /// by column) line every column's requests up by row, and each distinct
-    /// row of a column is handed the next slot.
+    /// Every Hessian and Jacobian value, and every diagonal entry, is a
+    /// *request* for the slot of its `(row, col)` entry of the upper
+    /// triangle, numbered as the values are stored: the Hessian blocks' full
+    /// row-major values (value `(a, b)`, `a ≤ b`, asks for entry
+    /// `(min(g_a, g_b), max(g_a, g_b))`; the lower half's numbers go
+    /// unasked), then the Jacobian values (constraint `i` is row `n + i`),
+    /// then one diagonal request per row. Column by column, from the blocks
+    /// that reach it (the Hessian blocks holding variable `c`, the Jacobian
+    /// blocks of constraint `c − n`), a column's distinct rows, sorted, are
+    /// its slots, and each request is handed the slot of its row. Linear in the number of
+    /// structure values, with every lookup in arrays of one column or one
+    /// block (a sort of all requests at once cost four times as much on
+    /// the fish strike at N = 40, its arrays larger than the cache).
     pub fn new(n: usize, m: usize, structure: &Structure) -> Self {
         let dim = n + m;
         let (n_hess, n_jac) = (structure.hessian_len(), structure.jacobian_len());
         // Requests 0..n_hess are Hessian values, n_hess.. Jacobian values,
-        // then one diagonal request per row of `K`.
+        // then one diagonal request per row of `K`: the first of every block.
         let diag_request = n_hess + n_jac;
-        // Two counting sorts of the requests, by row, then stably by column:
-        // every column's requests come out sorted by row, repeats side by side.
-        let mut row_start = vec![0usize; dim + 1];
-        let mut col_start = vec![0usize; dim + 1];
-        for_each_request(n, m, structure, |r, c, _| {
-            row_start[r + 1] += 1;
-            col_start[c + 1] += 1;
-        });
-        for i in 0..dim {
-            row_start[i + 1] += row_start[i];
-            col_start[i + 1] += col_start[i];
+        let mut hess_base = Vec::with_capacity(structure.hessian.len());
+        let mut next = 0;
+        for block in &structure.hessian {
+            hess_base.push(next);
+            next += block.len() * block.len();
         }
-        let total = row_start[dim];
-        let mut by_row = vec![(0usize, 0usize); total]; // (column, request)
-        let mut next = row_start.clone();
-        for_each_request(n, m, structure, |r, c, request| {
-            by_row[next[r]] = (c, request);
-            next[r] += 1;
-        });
-        let mut by_col = vec![(0usize, 0usize); total]; // (row, request)
-        let mut next = col_start.clone();
-        for r in 0..dim {
-            for &(c, request) in &by_row[row_start[r]..row_start[r + 1]] {
-                by_col[next[c]] = (r, request);
-                next[c] += 1;
-            }
+        let mut jac_base = Vec::with_capacity(structure.jacobian.len());
+        for b in &structure.jacobian {
+            jac_base.push(next);
+            next += b.rows * b.cols.len();
         }
-        // The distinct rows of a column are its slots, handed out column by column.
+        // (block, position) of every variable's places in the Hessian blocks,
+        // and (block, row) of every constraint's rows of Jacobian blocks.
+        let occurrences =
+            Incidence::new(
+                n,
+                structure.hessian.iter().enumerate().flat_map(|(t, block)| {
+                    block.iter().enumerate().map(move |(p, &g)| (g, (t, p)))
+                }),
+            );
+        let rows_of = Incidence::new(
+            m,
+            structure
+                .jacobian
+                .iter()
+                .enumerate()
+                .flat_map(|(t, b)| (0..b.rows).map(move |r| (b.row0 + r, (t, r)))),
+        );
         let mut col_ptr = Vec::with_capacity(dim + 1);
-        let mut row_idx = Vec::with_capacity(total);
+        let mut row_idx = Vec::with_capacity(diag_request / 2 + dim);
         let mut slot_of = vec![NONE; diag_request + dim];
+        // `listed[r] == c`: row `r` is already in column `c`; `pos[r]`: its slot there.
+        let mut listed = vec![NONE; dim];
+        let mut pos = vec![0usize; dim];
         col_ptr.push(0);
         for c in 0..dim {
-            let mut last = NONE;
-            for &(r, request) in &by_col[col_start[c]..col_start[c + 1]] {
-                if r != last {
+            let start = row_idx.len();
+            // The rows other than the diagonal (all above it in the upper
+            // triangle), listed once, with their range; then put in order by
+            // a scan of the range when it is short (a block-banded column),
+            // else sorted.
+            let (mut lo, mut hi) = (usize::MAX, 0);
+            let mut list = |r: usize| {
+                if r != c && listed[r] != c {
+                    listed[r] = c;
                     row_idx.push(r);
-                    last = r;
+                    lo = lo.min(r);
+                    hi = hi.max(r);
                 }
-                slot_of[request] = row_idx.len() - 1;
+            };
+            if c < n {
+                for &(t, _) in occurrences.of(c) {
+                    structure.hessian[t]
+                        .iter()
+                        .filter(|&&g| g <= c)
+                        .for_each(|&g| list(g));
+                }
+            } else {
+                for &(t, _) in rows_of.of(c - n) {
+                    structure.jacobian[t].cols.iter().for_each(|&g| list(g));
+                }
             }
+            let count = row_idx.len() - start;
+            if count > 0 && hi - lo < 4 * count {
+                row_idx.truncate(start);
+                row_idx.extend((lo..=hi).filter(|&r| listed[r] == c));
+            } else {
+                row_idx[start..].sort_unstable();
+            }
+            listed[c] = c;
+            row_idx.push(c);
+            for (s, &r) in row_idx.iter().enumerate().skip(start) {
+                pos[r] = s;
+            }
+            if c < n {
+                // Value (a, b), a ≤ b, of a block asks for its entry's slot
+                // in column max(g_a, g_b); here that column is g_q = c.
+                for &(t, q) in occurrences.of(c) {
+                    let block = &structure.hessian[t];
+                    let k = block.len();
+                    for (b, &g) in block.iter().enumerate() {
+                        if g <= c {
+                            slot_of[hess_base[t] + b.min(q) * k + b.max(q)] = pos[g];
+                        }
+                    }
+                }
+            } else {
+                for &(t, r) in rows_of.of(c - n) {
+                    let cols = &structure.jacobian[t].cols;
+                    let first = jac_base[t] + r * cols.len();
+                    for (j, &g) in cols.iter().enumerate() {
+                        slot_of[first + j] = pos[g];
+                    }
+                }
+            }
+            slot_of[diag_request + c] = pos[c];
             col_ptr.push(row_idx.len());
         }
         let diag_slot = slot_of.split_off(diag_request);
@@ -219,36 +282,35 @@ impl KktPattern {
     }
 }
 
-/// Every request for a slot of `K`'s upper triangle as `f(row, column, request)`:
-/// the upper half of every Hessian block (requests numbered by the block's
-/// full row-major values, so the lower half's numbers go unasked), every
-/// Jacobian value (constraint `i` is row `n + i` of `K`), then the diagonal.
-fn for_each_request(
-    n: usize,
-    m: usize,
-    structure: &Structure,
-    mut f: impl FnMut(usize, usize, usize),
-) {
-    let mut request = 0;
-    for block in &structure.hessian {
-        let k = block.len();
-        for (a, &ga) in block.iter().enumerate() {
-            for (b, &gb) in block.iter().enumerate().skip(a) {
-                f(ga.min(gb), ga.max(gb), request + a * k + b);
-            }
+/// For every item `0..len`, the places it occurs (a flat adjacency list
+/// built by one counting pass): [`Incidence::of`].
+struct Incidence {
+    ptr: Vec<usize>,
+    places: Vec<(usize, usize)>,
+}
+
+impl Incidence {
+    /// From `(item, place)` pairs, the places of every item in the order given.
+    fn new(len: usize, pairs: impl Iterator<Item = (usize, (usize, usize))> + Clone) -> Self {
+        let mut ptr = vec![0usize; len + 1];
+        for (i, _) in pairs.clone() {
+            ptr[i + 1] += 1;
         }
-        request += k * k;
-    }
-    for b in &structure.jacobian {
-        for r in 0..b.rows {
-            for &c in &b.cols {
-                f(c, n + b.row0 + r, request);
-                request += 1;
-            }
+        for i in 0..len {
+            ptr[i + 1] += ptr[i];
         }
+        let mut places = vec![(0, 0); ptr[len]];
+        let mut next = ptr.clone();
+        for (i, place) in pairs {
+            places[next[i]] = place;
+            next[i] += 1;
+        }
+        Incidence { ptr, places }
     }
-    for c in 0..n + m {
-        f(c, c, request + c);
+
+    /// The places of item `i`.
+    fn of(&self, i: usize) -> &[(usize, usize)] {
+        &self.places[self.ptr[i]..self.ptr[i + 1]]
     }
 }
 
@@ -1360,6 +1422,47 @@ mod tests {
         }
         // Variable 4 is in no block: its column holds the diagonal alone.
         assert_eq!(&p.row_idx[p.col_ptr[4]..p.col_ptr[5]], &[4]);
+    }
+
+    /// Columns whose rows lie far apart (sorted, not scanned) and columns of
+    /// a band (scanned) come out the same: exactly the entries, rows ascending.
+    #[test]
+    fn far_apart_and_banded_rows_are_both_listed_in_order() {
+        let (n, m) = (60, 2);
+        let structure = Structure {
+            jacobian: vec![JacobianBlock {
+                row0: 0,
+                rows: 2,
+                cols: vec![45, 2, 44, 46],
+            }],
+            hessian: vec![vec![59, 0, 30], vec![12, 10, 11, 13]],
+        };
+        let p = KktPattern::new(n, m, &structure);
+        let mut expected = std::collections::BTreeSet::new();
+        for c in 0..n + m {
+            expected.insert((c, c));
+        }
+        for b in &structure.hessian {
+            for &ga in b {
+                for &gb in b {
+                    expected.insert((ga.max(gb), ga.min(gb)));
+                }
+            }
+        }
+        for r in 0..2 {
+            for &c in &structure.jacobian[0].cols {
+                expected.insert((n + r, c));
+            }
+        }
+        // (column, row) in column order, rows ascending: the CSC order.
+        let stored: Vec<(usize, usize)> = (0..n + m)
+            .flat_map(|c| {
+                p.row_idx[p.col_ptr[c]..p.col_ptr[c + 1]]
+                    .iter()
+                    .map(move |&r| (c, r))
+            })
+            .collect();
+        assert_eq!(stored, expected.into_iter().collect::<Vec<_>>());
     }
 
     #[test]

@@ -92,15 +92,17 @@ impl KktPattern {
     /// then one diagonal request per row. Column by column, from the blocks
     /// that reach it (the Hessian blocks holding variable `c`, the Jacobian
     /// blocks of constraint `c − n`), a column's distinct rows, sorted, are
-    /// its slots, and each request is handed the slot of its row. Linear in the number of
-    /// structure values, with every lookup in arrays of one column or one
-    /// block (a sort of all requests at once cost four times as much on
-    /// the fish strike at N = 40, its arrays larger than the cache).
+    /// its slots, and each request is handed the slot of its row. Linear in
+    /// the number of structure values, the lookups confined to one column
+    /// and its blocks (two counting sorts of all requests, the earlier
+    /// method, made the fish strike's symbolic analysis at N = 40 take
+    /// 1.23 ms instead of 1.07 ms).
     pub fn new(n: usize, m: usize, structure: &Structure) -> Self {
         let dim = n + m;
         let (n_hess, n_jac) = (structure.hessian_len(), structure.jacobian_len());
         // Requests 0..n_hess are Hessian values, n_hess.. Jacobian values,
-        // then one diagonal request per row of `K`: the first of every block.
+        // then one diagonal request per row of `K`; `hess_base` and
+        // `jac_base` hold the first request of every block.
         let diag_request = n_hess + n_jac;
         let mut hess_base = Vec::with_capacity(structure.hessian.len());
         let mut next = 0;

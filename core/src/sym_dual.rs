@@ -18,8 +18,9 @@
 //! leaves out being an exact zero here. On the fish strike's mass matrix
 //! (`K = 3`) the rotations' congruences take 39 % fewer instructions than
 //! num-dual's (BENCHMARKS.md, "Symmetric Hessians for the third-order
-//! jets"); its node cost and force jets (`K = 6` and `3`, `T = f64`) take
-//! about half the time (BENCHMARKS.md, "Second-order jets in SymDual2").
+//! jets"); with `T = f64`, the fish's node cost jet (`K = 6`) takes 20 %
+//! and its contracted force jet (`K = 3`) 17 % less time than in num-dual's
+//! numbers (BENCHMARKS.md, "Second-order jets in SymDual2").
 //!
 //! The chain rule of a unary `g` needs `g(x)`, `g′(x)` and `g″(x)` as parts
 //! (for `T = Dual64` their ε-parts then carry `g‴`):

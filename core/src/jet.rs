@@ -182,10 +182,9 @@ const INLINE_INPUTS: usize = 16;
 /// [`INLINE_INPUTS`] entries, on the heap beyond.
 fn with_constants<D: Dual, R>(x: &[f64], body: impl FnOnce(&mut [Real<D>]) -> R) -> R {
     if x.len() <= INLINE_INPUTS {
-        let mut buf = [Real::<D>::constant(0.0); INLINE_INPUTS];
-        for (b, &v) in buf.iter_mut().zip(x) {
-            *b = Real::constant(v);
-        }
+        // Each entry written once (not zeroed, then overwritten).
+        let mut buf: [Real<D>; INLINE_INPUTS] =
+            std::array::from_fn(|i| Real::constant(x.get(i).copied().unwrap_or(0.0)));
         body(&mut buf[..x.len()])
     } else {
         let mut xs: Vec<Real<D>> = x.iter().map(|&v| Real::constant(v)).collect();

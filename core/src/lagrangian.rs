@@ -78,8 +78,10 @@ pub fn general_jet<const K: usize, F: ScalarFn>(
 struct MassScratch {
     m: CompactJet,
     v: ScalarJet,
-    /// The upper triangle of `M`, as output indices `i n + j`, `i ≤ j`.
-    upper: Vec<usize>,
+    /// The outputs of the mass kernel, `0..n (n + 1) / 2`.
+    outputs: Vec<usize>,
+    /// `(i, j)`, `i ≤ j`, of each output: the upper triangle row by row.
+    entry: Vec<(usize, usize)>,
     /// `M q̇` (n).
     mv: Vec<f64>,
     /// `M_a q̇` over the active coordinates (k × n).
@@ -92,16 +94,19 @@ thread_local! {
 
 /// Jet of `L = ½ q̇ᵀ M(q) q̇ − V(q)` over `y = (q, q̇)`.
 ///
-/// `mass` evaluates the `NN = n × n` entries of `M` (row-major) from `q`,
-/// depending only on the `KM` coordinates in `mass_active`; `potential` (if
-/// any) depends only on the `KV` coordinates in `potential_active`. `M` is
-/// symmetric: only its upper triangle is read, and entries that are
-/// identically zero (the off-diagonal blocks of a rigid body) are skipped.
+/// `mass` evaluates the `NU = n (n + 1) / 2` entries of the upper triangle
+/// of the symmetric `M`, row by row (`M_00, M_01, …, M_0,n−1, M_11, …`),
+/// from `q`, depending only on the `KM` coordinates in `mass_active`;
+/// `potential` (if any) depends only on the `KV` coordinates in
+/// `potential_active`. Entries that are identically zero (the off-diagonal
+/// blocks of a rigid body) are skipped. The lower triangle is not computed:
+/// a full `n × n` output was 15 more hyper-dual numbers (3 KB for a rigid
+/// body) zeroed on every call.
 #[allow(clippy::too_many_arguments)]
 pub fn mass_matrix_jet<
     const KM: usize,
     const KV: usize,
-    const NN: usize,
+    const NU: usize,
     FM: VectorFn,
     FV: ScalarFn,
 >(
@@ -116,25 +121,24 @@ pub fn mass_matrix_jet<
 ) {
     let n = y.len() / 2;
     debug_assert_eq!(out.dim(), 2 * n);
-    debug_assert_eq!(NN, n * n);
+    debug_assert_eq!(NU, n * (n + 1) / 2);
     let (q, v) = y.split_at(n);
     let mut scratch = SCRATCH
         .with(|s| s.borrow_mut().pop())
-        .filter(|s| s.m.m == NN && s.m.k == KM)
+        .filter(|s| s.m.m == NU && s.m.k == KM)
         .unwrap_or_else(|| MassScratch {
-            m: CompactJet::new(NN, KM),
+            m: CompactJet::new(NU, KM),
             v: ScalarJet::new(n),
-            upper: (0..n)
-                .flat_map(|i| (i..n).map(move |j| i * n + j))
-                .collect(),
+            outputs: (0..NU).collect(),
+            entry: (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).collect(),
             mv: vec![0.0; n],
             mav: vec![0.0; KM * n],
         });
     let order = if w.is_some() { Order::Hessian } else { order };
     let wq = w.map(|w| &w[..n]);
-    let upper = std::mem::take(&mut scratch.upper);
-    jet::vector_jet_compact::<KM, NN, _>(mass, q, mass_active, order, wq, &upper, &mut scratch.m);
-    scratch.upper = upper;
+    let outputs = std::mem::take(&mut scratch.outputs);
+    jet::vector_jet_compact::<KM, NU, _>(mass, q, mass_active, order, wq, &outputs, &mut scratch.m);
+    scratch.outputs = outputs;
     match (potential, wq) {
         (None, _) => scratch.v.clear(),
         (Some(p), Some(wq)) => jet::scalar_jet3(p, q, potential_active, wq, &mut scratch.v),
@@ -146,7 +150,7 @@ pub fn mass_matrix_jet<
 
 /// The chain rule of [`mass_matrix_jet`] (module header), in plain `f64`,
 /// over the active coordinates `act` of `M` (`a`, `b`, `c` index `act`) and
-/// the live upper-triangle entries `e = (i, j)` of `M`: an off-diagonal entry
+/// the live upper-triangle entries `e` of `M`, `entry[e] = (i, j)`: an off-diagonal entry
 /// stands for both `(i, j)` and `(j, i)`.
 fn assemble<const K: usize>(
     n: usize,
@@ -162,11 +166,12 @@ fn assemble<const K: usize>(
         v: vj,
         mv,
         mav,
+        entry,
         ..
     } = s;
     let d = 2 * n;
     let live = &mj.live;
-    let ij = |e: usize| (e / n, e % n);
+    let ij = |e: usize| entry[e];
     // M v
     mv.fill(0.0);
     for &e in live {

@@ -620,7 +620,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
     } else if let Some(mm) = &file.mass_matrix {
         let uses_m = scan(&mm.body, &names, &[Root::Q], &why_for("mass_matrix"))?;
         let (km, mlist) = index_list(uses_m.q.iter().copied());
-        let nn = n * n;
+        let nn = n * (n + 1) / 2;
         let mass_body = matrix_body(k, &mm.body, n, n, "mass matrix", mm.keyword.span())?;
         let (kv, vlist, pot_body, has_pot) = match &file.potential {
             Some(p) => {
@@ -668,14 +668,17 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                 impl #k::jet::VectorFn for __Mass<'_> {
                     fn eval<D: #k::Dual>(&self, x: &[#k::Real<D>], out: &mut [#k::Real<D>]) {
                         let q = #coords_ty::from_slice(x);
-                        // Only the upper triangle is read; ½ q̇ᵀ M q̇ sees the symmetric
+                        // The upper triangle, row by row; ½ q̇ᵀ M q̇ sees the symmetric
                         // part of `M` alone, so a non-symmetric body is symmetrized
                         // (bit for bit a no-op on a symmetric one).
                         let mm = self.0.mass_matrix(&q);
+                        let mut r = 0;
                         for i in 0..#n {
-                            out[i * #n + i] = mm[i][i];
+                            out[r] = mm[i][i];
+                            r += 1;
                             for j in i + 1..#n {
-                                out[i * #n + j] = #k::Real(#k::Dual::symmetrized(mm[i][j].0, mm[j][i].0));
+                                out[r] = #k::Real(#k::Dual::symmetrized(mm[i][j].0, mm[j][i].0));
+                                r += 1;
                             }
                         }
                     }

@@ -336,8 +336,10 @@ impl<'a> Dmoc<'a> {
         // Serial: measured on 2 cores, splitting one evaluation over rayon's
         // threads lost at every horizon (fish strike, one solve: N = 160
         // 37.8 ms parallel / 36.0 serial, N = 320 228 / 169, N = 640
-        // 606 / 539 ms); parallelism pays across solves instead (multistart,
-        // study trials).
+        // 606 / 539 ms; on the AMD VM, 2026-12-18, stages and nodes split by
+        // `rayon::join`: N = 40 13.0 / 9.7 ms, N = 160 43.1 / 45.9 ms — waking
+        // the other thread costs more than half an evaluation); parallelism
+        // pays across solves instead (multistart, study trials).
         self.intervals.iter_mut().enumerate().for_each(interval);
         self.nodes.iter_mut().enumerate().for_each(node);
         if let Some(vf) = l.end_velocity() {

@@ -202,6 +202,81 @@ mod tests {
         );
     }
 
+    /// A stage's jets are reused from evaluation to evaluation, and so is
+    /// the mass matrix's scratch, which every stage of a thread shares (its
+    /// compact jet writes only the live entries): whatever was evaluated
+    /// before, at any point and order, a stage gives the bits of a first
+    /// evaluation in a fresh thread, in every part its order reports.
+    #[test]
+    fn a_stage_after_others_of_any_order_gives_the_bits_of_a_fresh_one() {
+        use dmoc_core::discrete_lagrangian::StageJet;
+        type Case = (
+            Vec<f64>,
+            Vec<f64>,
+            f64,
+            Option<(Vec<f64>, Vec<f64>)>,
+            Order,
+            bool,
+        );
+        let fish = FishStrike::with_params(&[]).unwrap();
+        let mut rng = TestPoints::new(9);
+        let orders = [
+            (Order::Hessian, true, true),
+            (Order::Value, false, false),
+            (Order::Hessian, true, false),
+            (Order::Gradient, false, true),
+            (Order::Value, false, true),
+            (Order::Hessian, false, false),
+            (Order::Gradient, true, false),
+        ];
+        let cases: Vec<Case> = (0..3 * orders.len())
+            .map(|i| {
+                let (order, lam, with_h) = orders[i % orders.len()];
+                let q0 = rng.vector(6, -1.2, 1.2);
+                let q1 = rng.vector(6, -1.2, 1.2);
+                let h = rng.uniform(0.01, 0.05);
+                let lambda = lam.then(|| (rng.vector(6, -1.0, 1.0), rng.vector(6, -1.0, 1.0)));
+                (q0, q1, h, lambda, order, with_h)
+            })
+            .collect();
+        let run = |s: &mut StageJet, (q0, q1, h, lambda, order, with_h): &Case| {
+            let lam = lambda.as_ref().map(|(a, b)| (&a[..], &b[..]));
+            s.evaluate(&fish, q0, q1, *h, *order, lam, *with_h);
+            let mut bits = vec![s.ld];
+            bits.extend(s.d1.iter().chain(&s.d2));
+            if *order != Order::Value || lambda.is_some() {
+                bits.extend(&s.jac);
+                if *with_h {
+                    bits.extend(&s.jac_h);
+                }
+            }
+            if lambda.is_some() {
+                bits.extend(&s.hess);
+                if *with_h {
+                    bits.extend(s.hess_h.iter().chain([&s.hess_hh]));
+                }
+            }
+            bits
+        };
+        let mut shared = StageJet::new(6);
+        for (i, case) in cases.iter().enumerate() {
+            let after_others = run(&mut shared, case);
+            let fresh = std::thread::scope(|t| t.spawn(|| run(&mut StageJet::new(6), case)).join())
+                .expect("the fresh evaluation");
+            assert!(
+                after_others
+                    .iter()
+                    .zip(&fresh)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "case {i} ({:?}, λ {}, with h {}): not the bits of a fresh evaluation",
+                case.4,
+                case.3.is_some(),
+                case.5
+            );
+            assert_eq!(after_others.len(), fresh.len());
+        }
+    }
+
     #[test]
     fn derived_parameters_come_from_the_body() {
         let fish = FishStrike::with_params(&[("l1".into(), 5.0)]).unwrap();

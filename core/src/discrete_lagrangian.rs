@@ -207,6 +207,18 @@ impl StageJet {
         lambda: Option<(&[f64], &[f64])>,
         with_h: bool,
     ) {
+        // λ = 0 (a cold start's first iteration): Φ vanishes, and with it its
+        // Hessian and h-derivatives, so the jet of L is needed to second order
+        // only, not with D³L[w] (on the fish strike 3.2 µs a stage, not 7.0).
+        if let Some((l0, l1)) = lambda
+            && l0.iter().chain(l1).all(|&v| v == 0.0)
+        {
+            self.evaluate(sys, q0, q1, h, order.max(Order::Gradient), None, with_h);
+            self.hess.fill(0.0);
+            self.hess_h.fill(0.0);
+            self.hess_hh = 0.0;
+            return;
+        }
         let n = self.n;
         let d = 2 * n;
         let map = MidpointMap::new(q0, q1, h);

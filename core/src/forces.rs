@@ -78,7 +78,13 @@ pub fn input_matrix_jet_contracted<const KB: usize, const NM: usize, F: VectorFn
     hess: &mut [f64],
 ) {
     debug_assert_eq!(mu.len(), n);
-    with_jet_of_b::<KB, NM, F>(input, active, n, x, Order::Hessian, |bj, u| {
+    // μ = 0 (a cold start's first iteration): no Hessian to contract.
+    let order = if mu.iter().all(|&m| m == 0.0) {
+        Order::Gradient
+    } else {
+        Order::Hessian
+    };
+    with_jet_of_b::<KB, NM, F>(input, active, n, x, order, |bj, u| {
         fill_value_and_jacobian(bj, active, n, u, Order::Gradient, out);
         let (m, d) = (u.len(), n + u.len());
         // The live entries come in increasing `e = i m + j`: row by row.

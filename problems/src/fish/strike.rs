@@ -277,6 +277,72 @@ mod tests {
         }
     }
 
+    /// With zero multipliers a stage and a node skip the third-order and
+    /// contracted-Hessian jets: their values and Jacobians are those of the
+    /// full path (here with multipliers of 1e-300, too small to change
+    /// them), and their multiplier-weighted Hessians are exactly zero.
+    #[test]
+    fn zero_multipliers_give_the_full_paths_jacobians_and_a_zero_hessian() {
+        use dmoc_core::discrete_lagrangian::StageJet;
+        let fish = FishStrike::with_params(&[]).unwrap();
+        let mut rng = TestPoints::new(13);
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        for trial in 0..6 {
+            let (q0, q1) = (rng.vector(6, -1.2, 1.2), rng.vector(6, -1.2, 1.2));
+            let h = rng.uniform(0.01, 0.05);
+            let with_h = trial % 2 == 1;
+            let zero = vec![0.0; 6];
+            let tiny = vec![1e-300; 6];
+            let (mut a, mut b) = (StageJet::new(6), StageJet::new(6));
+            a.evaluate(
+                &fish,
+                &q0,
+                &q1,
+                h,
+                Order::Gradient,
+                Some((&zero, &zero)),
+                with_h,
+            );
+            b.evaluate(
+                &fish,
+                &q0,
+                &q1,
+                h,
+                Order::Gradient,
+                Some((&zero, &tiny)),
+                with_h,
+            );
+            assert_eq!(a.ld.to_bits(), b.ld.to_bits(), "trial {trial}: L_d");
+            assert!(
+                same(&a.d1, &b.d1) && same(&a.d2, &b.d2),
+                "trial {trial}: D1, D2"
+            );
+            assert!(same(&a.jac, &b.jac), "trial {trial}: the DEL Jacobian");
+            assert!(!with_h || same(&a.jac_h, &b.jac_h), "trial {trial}: ∂/∂h");
+            assert!(a.hess.iter().chain(&a.hess_h).all(|&v| v == 0.0) && a.hess_hh == 0.0);
+            let b_max = b.hess.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                b_max > 0.0 && b_max < 1e-290,
+                "trial {trial}: the tiny λ's Hessian {b_max:e}"
+            );
+
+            let x = rng.vector(12, -1.2, 1.2);
+            let (mut fa, mut ha) = (VectorJet::new(6, 12), vec![0.0; 144]);
+            let (mut fb, mut hb) = (VectorJet::new(6, 12), vec![0.0; 144]);
+            fish.forces_jet_contracted(&x, &zero, &mut fa, &mut ha);
+            fish.forces_jet_contracted(&x, &tiny, &mut fb, &mut hb);
+            assert!(
+                same(&fa.value, &fb.value) && same(&fa.jac, &fb.jac),
+                "trial {trial}: ∂Q"
+            );
+            assert!(ha.iter().all(|&v| v == 0.0));
+            assert!(
+                hb.iter().any(|&v| v != 0.0),
+                "trial {trial}: the tiny μ's Hessian"
+            );
+        }
+    }
+
     #[test]
     fn derived_parameters_come_from_the_body() {
         let fish = FishStrike::with_params(&[("l1".into(), 5.0)]).unwrap();

@@ -99,9 +99,9 @@ thread_local! {
 /// from `q`, depending only on the `KM` coordinates in `mass_active`;
 /// `potential` (if any) depends only on the `KV` coordinates in
 /// `potential_active`. Entries that are identically zero (the off-diagonal
-/// blocks of a rigid body) are skipped. The lower triangle is not computed:
+/// blocks of a rigid body) are skipped. The lower triangle is not returned:
 /// a full `n × n` output was 15 more hyper-dual numbers (3 KB for a rigid
-/// body) zeroed on every call.
+/// body) zeroed on every call and never read.
 #[allow(clippy::too_many_arguments)]
 pub fn mass_matrix_jet<
     const KM: usize,

@@ -620,7 +620,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
     } else if let Some(mm) = &file.mass_matrix {
         let uses_m = scan(&mm.body, &names, &[Root::Q], &why_for("mass_matrix"))?;
         let (km, mlist) = index_list(uses_m.q.iter().copied());
-        let nn = n * (n + 1) / 2;
+        let nu = n * (n + 1) / 2;
         let mass_body = matrix_body(k, &mm.body, n, n, "mass matrix", mm.keyword.span())?;
         let (kv, vlist, pot_body, has_pot) = match &file.potential {
             Some(p) => {
@@ -689,7 +689,7 @@ pub fn generate(k: &TokenStream, file: &ProblemFile) -> syn::Result<TokenStream>
                         self.0.potential(&#coords_ty::from_slice(x))
                     }
                 }
-                #k::lagrangian::mass_matrix_jet::<#km, #kv, #nn, _, _>(&__Mass(self), &#mlist, #pot_arg, &#vlist, y, order, w, out)
+                #k::lagrangian::mass_matrix_jet::<#km, #kv, #nu, _, _>(&__Mass(self), &#mlist, #pot_arg, &#vlist, y, order, w, out)
             }
             fn lagrangian_jet_reference(&self, y: &[f64], order: #k::jet::Order, w: ::core::option::Option<&[f64]>, out: &mut #k::jet::ScalarJet) {
                 #k::lagrangian::general_jet::<#y_all_len, _>(&#lag_kernel(self), y, &#y_all_list, order, w, out)

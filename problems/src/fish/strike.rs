@@ -294,6 +294,9 @@ mod tests {
             let zero = vec![0.0; 6];
             let tiny = vec![1e-300; 6];
             let (mut a, mut b) = (StageJet::new(6), StageJet::new(6));
+            // `a` first holds a nonzero Hessian: the zero path must overwrite it.
+            let (l0, l1) = (rng.vector(6, -1.0, 1.0), rng.vector(6, -1.0, 1.0));
+            a.evaluate(&fish, &q0, &q1, h, Order::Gradient, Some((&l0, &l1)), true);
             a.evaluate(
                 &fish,
                 &q0,
@@ -328,6 +331,7 @@ mod tests {
 
             let x = rng.vector(12, -1.2, 1.2);
             let (mut fa, mut ha) = (VectorJet::new(6, 12), vec![0.0; 144]);
+            fish.forces_jet_contracted(&x, &l0, &mut fa, &mut vec![0.0; 144]);
             let (mut fb, mut hb) = (VectorJet::new(6, 12), vec![0.0; 144]);
             fish.forces_jet_contracted(&x, &zero, &mut fa, &mut ha);
             fish.forces_jet_contracted(&x, &tiny, &mut fb, &mut hb);

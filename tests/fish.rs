@@ -789,6 +789,80 @@ fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
     assert_meets_spec(&inst, &r);
 }
 
+/// A fully actuated strike on a coarse grid (`robustness.py --spread wide
+/// --seed 2205`, instance 4, N = 30): every shaped start and every basin hop
+/// around their best end at 200438.34, and a cheaper optimum that rolls to
+/// −1.2 rad mid-strike (the shaped starts' optimum stays above −0.4) is
+/// reached from random starts only.
+const COARSE_ROLL: &str = r#"
+[body]
+semi_axes = [4.141660070656516, 0.4043900097955475, 1.0782507787226554]
+[time]
+duration = 0.5468415379703686
+nodes = 30
+[start]
+q = [0, 0, 0, 0.10651818066642632, -0.21876607511363988, -0.23800232292468956]
+qdot = [12.506498900251293, 0.14259536156270647, -2.1795046913696305, 0.33545957784503333, 0, 0.20042180575213975]
+[end]
+q = [-5.292505212054162, 1.5656512084271785, -0.053907965013371584, 0.0005332448357768804, 0.07946287915807682, 0.5752333115505004]
+[actuation]
+mode = "full"
+"#;
+
+#[test]
+fn a_coarse_fully_actuated_strike_gets_random_starts_and_they_find_its_best() {
+    let inst = instance::parse(COARSE_ROLL, "coarse roll").unwrap();
+    let k = solve::default_starts(&inst);
+    assert!(solve::adds_coarse_random_starts(&inst, k));
+    // Not on the paper's grid, not with fewer starts than the default (the
+    // seeds of underactuated strikes), not underactuated or head-only.
+    assert!(!solve::adds_coarse_random_starts(&reference(), k));
+    assert!(!solve::adds_coarse_random_starts(&inst, 2));
+    assert!(!solve::adds_coarse_random_starts(
+        &inst.with_actuation(Actuation::RUA),
+        solve::default_starts(&inst.with_actuation(Actuation::RUA))
+    ));
+    let r = solve_from(&inst, Starts::Multistart(k));
+    let names: Vec<&str> = starts_of(&r).iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        &names[solve::DEFAULT_STARTS..],
+        &["random-1", "random-2", "random-3", "random-4"],
+        "{names:?}"
+    );
+    let shaped = r.starts[..solve::DEFAULT_STARTS]
+        .iter()
+        .filter(|s| s.status == Status::Optimal)
+        .map(|s| s.objective)
+        .fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "coarse roll: {:.6} from `{}` against {shaped:.6} for the shaped starts, in {:.2} s",
+        r.best.cost, r.best_start, r.total_seconds
+    );
+    assert!(r.best_start.starts_with("random-"), "{}", r.best_start);
+    assert!(
+        (r.best.cost - 199491.614487).abs() < 1e-3,
+        "cost {}",
+        r.best.cost
+    );
+    assert!(
+        (shaped - 200438.336206).abs() < 1e-3,
+        "the shaped starts' best {shaped}"
+    );
+    let roll = r.best.q.iter().map(|q| q[3]).fold(f64::INFINITY, f64::min);
+    assert!(roll < -1.0, "the cheaper optimum rolls far: min φ = {roll}");
+    assert_meets_spec(&inst, &r);
+    // With more starts asked for, the four come after the numbered random ones.
+    let wide = solve_from(&inst, Starts::Multistart(solve::STARTS.len() + 2));
+    let names: Vec<&str> = starts_of(&wide).iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(
+        &names[solve::STARTS.len()..],
+        &[
+            "random-1", "random-2", "random-3", "random-4", "random-5", "random-6"
+        ],
+        "{names:?}"
+    );
+}
+
 /// An `eua` strike that turns its heading by 2.08 rad (`robustness.py
 /// --spread wide --seed 303`, instance 0): its cheapest optimum known comes
 /// from two pitch-over turns. Two other turns were wild — their

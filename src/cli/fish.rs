@@ -56,7 +56,7 @@ pub struct StrikeArgs {
     /// Initial guess: `linear`, `quadratic`, or a result JSON file to start from (resampled to N).
     #[arg(long)]
     guess: Option<String>,
-    /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated; 12 underactuated; 27 without a surge force at a fixed duration; 17 for a head-only terminal; plus 8 pitch-over turns, fully actuated or without a surge force, when the heading turns by 0.9 rad or more; 1 with --guess).
+    /// Number of starts of the multistart: the twelve shaped ones first, then seeded random perturbations of the straight line (random-1, random-2, …) for a wider search (default 8 fully actuated; 12 underactuated; 27 without a surge force at a fixed duration; 17 for a head-only terminal; plus 8 pitch-over turns, fully actuated or without a surge force, when the heading turns by 0.9 rad or more; plus 4 random starts, fully actuated on fewer than 40 nodes and with at least 8 starts; 1 with --guess).
     #[arg(long)]
     multistart: Option<usize>,
     /// Perturbed starts per round of basin hopping after the multistart:

@@ -1037,6 +1037,45 @@ def print_summary(comparisons: list) -> None:
         "ratio = IPOPT time / dmoc time (> 1: dmoc faster); optima: `equal` within 1e-6 relative,\n"
         "else the solver whose optimum is lower, or the one that did not converge"
     )
+    lines = growth_lines(comparisons)
+    if lines:
+        print("\ngrowth in N (time ≈ c N^p, p by least squares on log t against log N; × per step in N):")
+        for line in lines:
+            print(line)
+
+
+def growth_exponent(ns: list, ts: list) -> float:
+    """The exponent `p` of `t ≈ c N^p`: the least-squares slope of log t against log N."""
+    if len(ns) < 2 or len(set(ns)) < 2 or any(t <= 0 for t in ts):
+        raise ValueError(f"need positive times at two or more distinct N, got N = {ns}, t = {ts}")
+    x = [math.log(n) for n in ns]
+    y = [math.log(t) for t in ts]
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    return sum((a - mx) * (b - my) for a, b in zip(x, y)) / sum((a - mx) ** 2 for a in x)
+
+
+def growth_lines(comparisons: list) -> list:
+    """For every instance solved at two or more N (both solvers without an
+    error), the fitted exponent of each solver's time and its factor per step."""
+    by_instance = {}
+    for c in comparisons:
+        if "error" not in c["dmoc"]:
+            by_instance.setdefault(c["instance"], []).append(c)
+    lines = []
+    for name, cs in by_instance.items():
+        cs = sorted(cs, key=lambda c: c["N"])
+        ns = [c["N"] for c in cs]
+        if len(set(ns)) < 2:
+            continue
+        for label, ts in (
+            ("dmoc", [c["dmoc"]["solve_seconds"] for c in cs]),
+            ("IPOPT", [c["ipopt"]["t_wall"] for c in cs]),
+        ):
+            steps = " ".join(
+                f"{ns[i]}→{ns[i + 1]} ×{ts[i + 1] / ts[i]:.2f}" for i in range(len(ns) - 1)
+            )
+            lines.append(f"  {name:<12} {label:<6} p = {growth_exponent(ns, ts):.3f}   {steps}")
+    return lines
 
 
 def verdict(ip: dict, d: dict) -> str:

@@ -6,8 +6,9 @@
 //! known. The default therefore solves a small deterministic set of starts in
 //! parallel — the straight line, the quadratic guess, and the straight line
 //! with a half-sine bump `±a sin(πt/T)` on one coordinate (rolling either
-//! way, yawing, pitching, heaving, surging), for the rugged kinds five seeded
-//! random perturbations of the straight line too — and keeps the best. For an
+//! way, yawing, pitching, heaving, surging), for the rugged kinds and for
+//! fully actuated strikes on grids coarser than the paper's seeded random
+//! perturbations of the straight line too — and keeps the best. For an
 //! underactuated mode the fully actuated optimum, with the missing controls
 //! set to zero, is one more start (a warm start that often lands on the
 //! branch the fully actuated fish takes); for an underactuated time-free
@@ -115,6 +116,35 @@ pub fn adds_pitch_over_turns(inst: &FishInstance) -> bool {
     (inst.actuation.mask == Actuation::FULL.mask || surgeless(inst))
         && inst.variant != Variant::HeadOnly
         && s.end_q[PSI].is_some_and(|end| (end - s.start_q[PSI]).abs() >= TURN_YAW)
+}
+
+/// The [`random_start`]s a multistart of a fully actuated strike (not
+/// head-only) on a grid coarser than [`COARSE_NODES`] adds, after its
+/// numbered starts (see [`adds_coarse_random_starts`]).
+///
+/// Coarse grids have more optima (some of them artefacts of the grid), and
+/// the eight shaped starts and their basin hopping miss some: on 24 fully
+/// actuated strikes of `robustness.py --spread wide` (seeds 2205, 2206) the
+/// default missed the best of 40 starts on 2, both on coarse grids (by
+/// 0.5 % at N = 30, whose cheaper optimum rolls to −1.2 rad where every
+/// shaped start's stays above −0.4, and by 1.1 % at N = 20); four random
+/// starts found both, and changed no other of those 17 coarse strikes, for
+/// 0.41 → 0.55 s of mean wall time. On the 43 strikes at N = 40 (the
+/// paper's spread and the wide one) they found nothing cheaper, at
+/// 0.33 → 0.50 s: there they are not added (BENCHMARKS.md, "Random starts
+/// on coarse grids").
+pub const COARSE_RANDOM_STARTS: usize = 4;
+
+/// Whether a multistart of `k` starts of `inst` adds the
+/// [`COARSE_RANDOM_STARTS`]: fully actuated, not head-only (which has random
+/// starts of its own), fewer than [`COARSE_NODES`] nodes, and at least the
+/// default's [`DEFAULT_STARTS`] (not the two-start seeds of underactuated
+/// strikes).
+pub fn adds_coarse_random_starts(inst: &FishInstance, k: usize) -> bool {
+    inst.actuation.mask == Actuation::FULL.mask
+        && inst.variant != Variant::HeadOnly
+        && inst.spec.nodes < COARSE_NODES
+        && k >= DEFAULT_STARTS
 }
 
 /// The default for an underactuated mode: every shaped start. Measured on
@@ -724,6 +754,13 @@ fn named_starts(
     }
     if multistart && inst.variant == Variant::HeadOnly {
         named.extend(terminal_orientation_starts(inst, nlp, settings)?);
+    }
+    if let Starts::Multistart(k) = starts
+        && adds_coarse_random_starts(inst, *k)
+    {
+        // After the random starts the numbered ones already hold, if any.
+        let first = k.saturating_sub(STARTS.len());
+        named.extend((first..first + COARSE_RANDOM_STARTS).map(|i| random_start(inst, nlp, i)));
     }
     if multistart && adds_pitch_over_turns(inst) {
         named.extend(

@@ -55,6 +55,20 @@ fn starts_of(r: &StrikeResult) -> &[StartRun] {
     &r.starts[..r.starts.len() - r.hops]
 }
 
+/// The names of the starts of `r`, in order (without the basin hops).
+fn start_names(r: &StrikeResult) -> Vec<&str> {
+    starts_of(r).iter().map(|s| s.name.as_str()).collect()
+}
+
+/// The cheapest optimum among the first [`solve::DEFAULT_STARTS`] starts of `r` (the shaped ones).
+fn best_of_shaped(r: &StrikeResult) -> f64 {
+    r.starts[..solve::DEFAULT_STARTS]
+        .iter()
+        .filter(|s| s.status == Status::Optimal)
+        .map(|s| s.objective)
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn as_guess(r: &StrikeResult) -> TrajectoryGuess {
     TrajectoryGuess::of(&r.best)
 }
@@ -766,13 +780,9 @@ fn a_strike_that_turns_far_pitches_over_and_its_turning_starts_find_that() {
     assert!(!solve::adds_pitch_over_turns(&reference()));
     let r = solve_from(&inst, Starts::Multistart(solve::default_starts(&inst)));
     let turns: Vec<&str> = solve::PITCH_OVER_TURNS.iter().map(|t| t.0).collect();
-    let names: Vec<&str> = starts_of(&r).iter().map(|s| s.name.as_str()).collect();
+    let names = start_names(&r);
     assert_eq!(&names[solve::DEFAULT_STARTS..], &turns[..]);
-    let shaped = r.starts[..solve::DEFAULT_STARTS]
-        .iter()
-        .filter(|s| s.status == Status::Optimal)
-        .map(|s| s.objective)
-        .fold(f64::INFINITY, f64::min);
+    let shaped = best_of_shaped(&r);
     eprintln!(
         "far turn: {:.6} from `{}` against {shaped:.6} for the shaped starts, in {:.2} s",
         r.best.cost, r.best_start, r.total_seconds
@@ -823,17 +833,13 @@ fn a_coarse_fully_actuated_strike_gets_random_starts_and_they_find_its_best() {
         solve::default_starts(&inst.with_actuation(Actuation::RUA))
     ));
     let r = solve_from(&inst, Starts::Multistart(k));
-    let names: Vec<&str> = starts_of(&r).iter().map(|s| s.name.as_str()).collect();
+    let names = start_names(&r);
     assert_eq!(
         &names[solve::DEFAULT_STARTS..],
         &["random-1", "random-2", "random-3", "random-4"],
         "{names:?}"
     );
-    let shaped = r.starts[..solve::DEFAULT_STARTS]
-        .iter()
-        .filter(|s| s.status == Status::Optimal)
-        .map(|s| s.objective)
-        .fold(f64::INFINITY, f64::min);
+    let shaped = best_of_shaped(&r);
     eprintln!(
         "coarse roll: {:.6} from `{}` against {shaped:.6} for the shaped starts, in {:.2} s",
         r.best.cost, r.best_start, r.total_seconds
@@ -853,7 +859,7 @@ fn a_coarse_fully_actuated_strike_gets_random_starts_and_they_find_its_best() {
     assert_meets_spec(&inst, &r);
     // With more starts asked for, the four come after the numbered random ones.
     let wide = solve_from(&inst, Starts::Multistart(solve::STARTS.len() + 2));
-    let names: Vec<&str> = starts_of(&wide).iter().map(|s| s.name.as_str()).collect();
+    let names = start_names(&wide);
     assert_eq!(
         &names[solve::STARTS.len()..],
         &[
@@ -1364,7 +1370,7 @@ fn random_starts_follow_the_shaped_ones_and_are_the_same_on_every_run() {
     let k = solve::STARTS.len() + 3;
     let r1 = solve_from(&inst, Starts::Multistart(k));
     let r2 = solve_from(&inst, Starts::Multistart(k));
-    let names: Vec<&str> = starts_of(&r1).iter().map(|s| s.name.as_str()).collect();
+    let names = start_names(&r1);
     let shaped: Vec<&str> = solve::STARTS.iter().map(|s| s.0).collect();
     assert_eq!(&names[..shaped.len()], &shaped[..]);
     assert_eq!(

@@ -575,6 +575,88 @@ fn solve_honours_nodes_duration_and_parameters() {
     assert_eq!(num(&json.json()["params"], "l"), 0.5);
 }
 
+/// A pendulum swung up in milliseconds (the duration × 1/1000, gravity and
+/// the torque bound × 10⁶) is solved in characteristic units, said on
+/// standard output and in the JSON, to the optimum of the shipped one × 10⁹
+/// (`∫τ² dt`); `--stated-units` solves as stated, and a pendulum a hundred
+/// times faster reaches the same optimum both ways.
+#[test]
+fn solve_states_the_characteristic_units_of_a_problem_far_from_ordinary_size() {
+    let ms = [
+        "--duration",
+        "0.005",
+        "--param",
+        "g=9.81e6",
+        "--param",
+        "tau_max=3e6",
+    ];
+    let (plain, fast) = (TempFile::new("R.json"), TempFile::new("R.json"));
+    let r = dmoc(&[
+        "solve",
+        "pendulum",
+        "--no-resolution-check",
+        "--out",
+        plain.arg(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.describe());
+    let plain = plain.json();
+    assert!(plain["units"].is_null() && plain["units_from"].is_null());
+    assert!(!r.stdout.contains("units"), "{}", r.describe());
+    let r = dmoc(
+        &[
+            &[
+                "solve",
+                "pendulum",
+                "--no-resolution-check",
+                "--out",
+                fast.arg(),
+            ],
+            &ms[..],
+        ]
+        .concat(),
+    );
+    println!("{}", r.stdout.trim());
+    assert_eq!(r.code, 0, "{}", r.describe());
+    assert!(
+        r.stdout.contains(
+            "solved in characteristic units (time 2^-8, energy 2^16, objective 2^24, tau 2^16)"
+        ),
+        "{}",
+        r.describe()
+    );
+    let v = fast.json();
+    assert_eq!(v["units_from"], "characteristic");
+    assert_eq!(num(&v["units"], "time"), 2f64.powi(-8));
+    assert_eq!(numbers(&v["units"]["controls"]), [2f64.powi(16)]);
+    assert!(rel(num(&v, "objective"), 1e9 * num(&plain, "objective")) < 1e-8);
+    assert!(rel(num(&v, "duration"), 0.005) < 1e-14);
+
+    let hundredfold = [
+        "--duration",
+        "0.05",
+        "--param",
+        "g=98100",
+        "--param",
+        "tau_max=3e4",
+    ];
+    let (a, b) = (TempFile::new("R.json"), TempFile::new("R.json"));
+    let base = ["solve", "pendulum", "--no-resolution-check", "--out"];
+    let ra = dmoc(&[&base[..], &[a.arg()], &hundredfold[..]].concat());
+    let rb = dmoc(&[&base[..], &[b.arg(), "--stated-units"], &hundredfold[..]].concat());
+    assert_eq!(
+        (ra.code, rb.code),
+        (0, 0),
+        "{}\n{}",
+        ra.describe(),
+        rb.describe()
+    );
+    let (a, b) = (a.json(), b.json());
+    assert_eq!(a["units_from"], "characteristic");
+    assert!(b["units"].is_null() && b["units_from"].is_null());
+    assert!(rel(num(&a, "objective"), num(&b, "objective")) < 1e-8);
+    assert!(rel(num(&a, "objective"), 1e6 * num(&plain, "objective")) < 1e-8);
+}
+
 #[test]
 fn verbose_prints_the_iteration_log_to_stderr() {
     let r = dmoc(&["solve", "cartpole", "--verbose"]);

@@ -18,15 +18,19 @@
 //! 7. a generic multistart finds an optimum neither shaped guess reaches, and
 //!    a continuation in `N` (`dmoc::continuation`) stays on its branches —
 //!    their costs converge at second order — and a refinement starts from
-//!    the coarse optimum resampled, with its multipliers.
+//!    the coarse optimum resampled, with its multipliers;
+//! 8. the cart-pole far from ordinary size (in milliseconds, kilometres, a
+//!    million times heavier) is solved in characteristic units to the reference's optimum,
+//!    rescaled, and every shipped default instance is solved as stated.
 //!
 //! Run with `cargo test --release --test integration ocp:: -- --nocapture` to see the tables.
 
 use dmoc::instance::{self, Instance};
+use dmoc::multistart;
 use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc::problems::registry;
 use dmoc::sqp::{self, Settings, Start, Status};
-use dmoc::transcription::{Dmoc, Guess, Spec};
+use dmoc::transcription::{Dmoc, Guess, Spec, characteristic_units};
 use dmoc::{Problem, System};
 
 // ---------------------------------------------------------------------------
@@ -651,7 +655,6 @@ fn bad_instances_are_errors_naming_the_problem_and_the_key() {
 
 #[test]
 fn a_generic_multistart_finds_a_double_pendulum_optimum_that_neither_shaped_guess_reaches() {
-    use dmoc::multistart;
     let (sys, inst) = shipped("double_pendulum");
     let nlp = Dmoc::new(sys.as_ref(), inst.spec.clone()).unwrap();
     let starts = multistart::generic_starts(&nlp, Guess::Linear, 12);
@@ -988,4 +991,144 @@ fn the_cart_pole_in_other_units_reaches_the_same_optimum_in_its_own_units() {
     }
     // The violation is the transcription's own at the reported point.
     assert!(b.primal_infeasibility <= 1e-8, "{}", b.primal_infeasibility);
+}
+
+/// The cart-pole swing-up with every length × `l`, mass × `m` and duration
+/// × `s`: the same problem in other units, every force × `m l / s²`, its
+/// optimum `∫u² dt` × `m² l² / s³`.
+fn cartpole_in_other_units(l: f64, m: f64, s: f64) -> String {
+    let f = m * l / (s * s);
+    format!(
+        "[params]\nmc = {mc}\nmp = {mp}\nl = {pole}\ng = {g}\nu_max = {u}\ntrack = {track}\n\
+         [time]\nduration = {t}\nnodes = 50\n\
+         [start]\nq = {{ x = 0.0, theta = 0.0 }}\nqdot = {{ x = 0.0, theta = 0.0 }}\n\
+         [end]\nq = {{ x = {x}, theta = 3.141592653589793 }}\nqdot = {{ x = 0.0, theta = 0.0 }}\n",
+        mc = m,
+        mp = 0.3 * m,
+        pole = 0.5 * l,
+        g = 9.81 * l / (s * s),
+        u = 20.0 * f,
+        track = 2.0 * l,
+        t = 2.0 * s,
+        x = l,
+    )
+}
+
+/// The shipped problem files in their default instances are of ordinary
+/// size: the characteristic-units rule leaves every one as stated.
+#[test]
+fn every_shipped_default_instance_is_solved_as_stated() {
+    for entry in registry::registry() {
+        let (sys, inst) = shipped(entry.key);
+        assert_eq!(
+            characteristic_units(sys.as_ref(), &inst.spec),
+            None,
+            "{}",
+            entry.key
+        );
+    }
+}
+
+/// The cart-pole in milliseconds, kilometres, megagrams, … ends at the
+/// iteration limit, in a numerical error or at another optimum as stated
+/// (BENCHMARKS.md, "Characteristic units of any problem file"); in its
+/// characteristic units every variant takes about the reference's
+/// iterations to the reference's optimum, rescaled, and its trajectory.
+#[test]
+fn the_cart_pole_far_from_ordinary_size_is_solved_in_characteristic_units_to_the_same_optimum() {
+    let entry = registry::find("cartpole").unwrap();
+    let (sys, plain) = shipped("cartpole");
+    let a = solve_naive(sys.as_ref(), &plain.spec);
+    assert_eq!(a.status, Status::Optimal, "{}", a.message);
+    let p2 = |e: i32| 2f64.powi(e);
+    // (lengths, masses, time) and the units the rule gives: time, energy,
+    // objective, x, force.
+    let cases = [
+        ((1.0, 1.0, 1e-3), [p2(-9), p2(18), p2(27), 1.0, p2(18)]),
+        ((1.0, 1.0, 1e3), [p2(11), p2(-22), p2(-33), 1.0, p2(-22)]),
+        ((1e-3, 1.0, 1.0), [1.0, p2(-20), p2(-19), p2(-10), p2(-10)]),
+        ((1e5, 1.0, 1.0), [1.0, p2(34), p2(35), p2(17), p2(17)]),
+        ((1.0, 1e6, 1.0), [1.0, p2(20), p2(41), 1.0, p2(20)]),
+    ];
+    for ((l, m, s), [time, energy, objective, x, force]) in cases {
+        let label = format!("cart-pole, lengths × {l}, masses × {m}, time × {s}");
+        let text = cartpole_in_other_units(l, m, s);
+        let inst = instance::parse(&text, entry.info, &label).unwrap();
+        let sys = entry.build(&inst.params).unwrap();
+        let units = characteristic_units(sys.as_ref(), &inst.spec).expect("units");
+        assert_eq!(
+            (units.time, units.energy, units.objective),
+            (time, energy, objective),
+            "{label}"
+        );
+        assert_eq!(units.coordinates, [x, 1.0], "{label}");
+        assert_eq!(units.controls, [force], "{label}");
+        let mut spec = inst.spec.clone();
+        spec.units = Some(units);
+        let b = solve_naive(sys.as_ref(), &spec);
+        println!(
+            "{label}: {} after {} iterations in units ({:.12e})",
+            b.status, b.iterations, b.objective
+        );
+        assert_eq!(b.status, Status::Optimal, "{label}: {}", b.message);
+        assert!(
+            b.iterations <= a.iterations + 3,
+            "{label}: {}",
+            b.iterations
+        );
+        let scale = m * m * l * l / (s * s * s);
+        assert!(rel(b.objective, a.objective * scale) < 1e-8, "{label}");
+        assert_boundary_data(&b, &spec);
+        let force_scale = m * l / (s * s);
+        for k in 0..a.q.len() {
+            assert!(
+                (b.q[k][0] / l - a.q[k][0]).abs() < 1e-6,
+                "{label}: x at node {k}"
+            );
+            assert!(
+                (b.q[k][1] - a.q[k][1]).abs() < 1e-6,
+                "{label}: θ at node {k}"
+            );
+            assert!(
+                (b.u[k][0] / force_scale - a.u[k][0]).abs() < 1e-5,
+                "{label}: force at node {k}"
+            );
+        }
+    }
+}
+
+/// The random starts of a generic multistart perturb each coordinate by up
+/// to one of its units (1.5 with the half-amplitude term): in the
+/// characteristic units of a cart-pole in kilometres, by metres, not by
+/// the kilometre that would leave its 2 m track.
+#[test]
+fn generic_random_starts_perturb_in_the_coordinate_units() {
+    let entry = registry::find("cartpole").unwrap();
+    let text = cartpole_in_other_units(1e-3, 1.0, 1.0);
+    let inst = instance::parse(&text, entry.info, "cart-pole in km").unwrap();
+    let sys = entry.build(&inst.params).unwrap();
+    let mut spec = inst.spec.clone();
+    spec.units = characteristic_units(sys.as_ref(), &spec);
+    let unit = spec.units.as_ref().expect("units").coordinates[0];
+    assert_eq!(unit, 2f64.powi(-10));
+    let nlp = Dmoc::new(sys.as_ref(), spec).unwrap();
+    let line = nlp.guess(Guess::Linear, None);
+    let starts = multistart::generic_starts(&nlp, Guess::Linear, 6);
+    assert_eq!(starts.len(), 6);
+    for s in &starts[2..] {
+        let StartPoint::Point(p) = &s.start else {
+            panic!("{} is not a point", s.name)
+        };
+        let moved = (0..nlp.layout().nodes)
+            .map(|k| {
+                let i = nlp.layout().q(k).start;
+                (p.x[i] - line[i]).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(
+            moved > 0.05 * unit && moved <= 1.5 * unit,
+            "{}: {moved}",
+            s.name
+        );
+    }
 }

@@ -16,7 +16,7 @@
 //! derivatives `ȳ_h = (0, −q̇̄/h)`, `ȳ_hh = (0, 2q̇̄/h²)`,
 //! `∂ȳ_h/∂(q0, q1) = (0, ±I/h²)`.
 //!
-//! What does not live here: forces (see [`crate::del`]) and the continuous
+//! What does not live here: forces (see [`crate::transcription::dmoc`]) and the continuous
 //! Lagrangian's own derivatives (see [`crate::lagrangian`]).
 
 use crate::jet::{Order, ScalarJet};

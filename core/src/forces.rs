@@ -11,7 +11,7 @@
 //! ∂²Q_i/∂q_a∂q_b = Σ_j ∂_ab B_ij u_j      ∂²Q_i/∂q_a∂u_j = ∂_a B_ij      ∂²Q_i/∂u² = 0
 //! ```
 //!
-//! What does not live here: the discrete forces `f±` (see [`crate::del`]).
+//! What does not live here: the discrete forces `f±` (see [`crate::transcription::dmoc`]).
 
 use std::cell::RefCell;
 

@@ -17,8 +17,9 @@
 //! units ([`NlpUnits::start_in_units`]) and of a [`SolveResult`] out of them
 //! ([`NlpUnits::result_from_units`]). Not here: where the units of a
 //! transcription come from ([`crate::transcription::Units`], per coordinate,
-//! control, time and energy, and [`crate::transcription::Layout::nlp_units`],
-//! per row), and the solver's own gradient-based scaling, which acts on top
+//! control, time and energy, measured by
+//! [`crate::transcription::characteristic_units()`] when a spec states none,
+//! and [`crate::transcription::Layout::nlp_units`], per row), and the solver's own gradient-based scaling, which acts on top
 //! ([`crate::sqp`]).
 
 use crate::nlp::{Bounds, EvalError, Nlp, Request, Structure};

@@ -63,7 +63,7 @@ pub struct ScalarJet {
     pub grad: Vec<f64>,
     /// ∇²f (n × n, row-major).
     pub hess: Vec<f64>,
-    /// D³f[w] (n × n, row-major): the Hessian of ∇f·w; only filled by [`scalar_jet3`].
+    /// `D³f[w]` (n × n, row-major): the Hessian of ∇f·w; only filled by [`scalar_jet3`].
     pub third: Vec<f64>,
 }
 
@@ -99,7 +99,7 @@ pub struct VectorJet {
     pub jac: Vec<f64>,
     /// ∂²f_i/∂x² (m blocks of n × n, row-major; empty until first filled).
     pub hess: Vec<f64>,
-    /// D³f_i[w] (m blocks of n × n); only filled by [`vector_jet3`] (empty until then).
+    /// `D³f_i[w]` (m blocks of n × n); only filled by [`vector_jet3`] (empty until then).
     pub third: Vec<f64>,
     n: usize,
 }
@@ -394,7 +394,7 @@ pub struct CompactJet {
     pub jac: Vec<f64>,
     /// ∂²f_r/∂x_a∂x_b (m × k × k).
     pub hess: Vec<f64>,
-    /// D³f_r[w] restricted to the active set (m × k × k).
+    /// `D³f_r[w]` restricted to the active set (m × k × k).
     pub third: Vec<f64>,
     /// The filled outputs with a nonzero part, in the order asked for: only
     /// their derivatives are written (the others' are zero, and left as they

@@ -4,7 +4,7 @@
 //! Reading order: [`scalar`] (the number type of problem files), [`jet`]
 //! (exact derivatives in the smallest dual space), [`system`] (the trait a
 //! problem file implements), [`lagrangian`] and [`discrete_lagrangian`] (the
-//! mechanics), [`del`] (the discrete Lagrange–d'Alembert equations).
+//! mechanics), [`transcription::dmoc`] (the discrete Lagrange–d'Alembert equations).
 
 // Index loops mirror the equations (`for i in 0..n { … q[i] … v[i] }`) and
 // stage kernels take the maths' arguments one by one.

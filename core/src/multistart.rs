@@ -188,13 +188,22 @@ pub fn random_start(
 }
 
 /// The amplitude of the generic random starts on every coordinate: one unit
-/// of the coordinate (a radian, a metre) — the size of the swings of the
-/// pendulum-like systems `dmoc solve` serves.
+/// of the coordinate (a radian, a metre, or the spec's unit of it) — the
+/// size of the swings of the pendulum-like systems `dmoc solve` serves.
 pub const GENERIC_AMPLITUDE: f64 = 1.0;
+
+/// The unit of every coordinate the spec is solved in: its
+/// [`Units::coordinates`](crate::transcription::Units), or `1`.
+pub fn coordinate_units(spec: &Spec) -> Vec<f64> {
+    match &spec.units {
+        Some(u) => u.coordinates.clone(),
+        None => vec![1.0; spec.start_q.len()],
+    }
+}
 
 /// `k` starts for any problem: the shape `first` (the instance's guess),
 /// the other shape, then [`random_start`]s on the straight line with
-/// [`GENERIC_AMPLITUDE`] on every coordinate.
+/// [`GENERIC_AMPLITUDE`] on every coordinate, in [`coordinate_units`].
 pub fn generic_starts(nlp: &Dmoc<'_>, first: Guess, k: usize) -> Vec<NamedStart> {
     let other = match first {
         Guess::Linear => Guess::Quadratic,
@@ -214,8 +223,8 @@ pub fn generic_starts(nlp: &Dmoc<'_>, first: Guess, k: usize) -> Vec<NamedStart>
         .collect();
     if k > 2 {
         let base = nlp.guess(Guess::Linear, None);
-        let amplitudes = vec![GENERIC_AMPLITUDE; nlp.layout().n];
-        let units = vec![1.0; nlp.layout().n];
+        let units = coordinate_units(nlp.spec());
+        let amplitudes = vec![GENERIC_AMPLITUDE; units.len()];
         starts.extend((0..k - 2).map(|i| random_start(nlp, &base, &amplitudes, &units, i)));
     }
     starts

@@ -7,7 +7,7 @@ use dmoc::multistart::MAX_STARTS;
 use dmoc::ocp::{self, OcpError, OcpResult, StartPoint};
 use dmoc::resolution::{self, PassedOver, ResolutionCheck};
 use dmoc::sqp::Status;
-use dmoc::transcription::{Dmoc, Guess, MAX_NODES};
+use dmoc::transcription::{Dmoc, Guess, MAX_NODES, Units, characteristic_units};
 use dmoc::{continuation, multistart};
 
 use super::common::{
@@ -44,8 +44,9 @@ pub struct Args {
     guess: Option<GuessArg>,
     /// Number of starts, solved in parallel, the best optimum kept: the
     /// guess, the other shape, then seeded random perturbations of the
-    /// straight line (random-1, …; up to one unit — rad or m — per
-    /// coordinate). Default 1: a single solve from the guess.
+    /// straight line (random-1, …; up to one unit — rad or m, or the
+    /// coordinate's unit the problem is solved in — per coordinate).
+    /// Default 1: a single solve from the guess.
     #[arg(long, default_value_t = 1)]
     multistart: usize,
     /// Basin hopping after a multistart: rounds of this many seeded smooth
@@ -80,6 +81,14 @@ pub struct Args {
     /// Write the trajectory as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Solve the problem in the units it is stated in. By default an
+    /// instance without `[units]` whose duration, travel, energy, forces or
+    /// cost lie outside 1/16–16 is solved in characteristic units, powers of
+    /// two in which it is of ordinary size
+    /// (`dmoc::transcription::characteristic_units`); figures are reported
+    /// in the instance's own units either way.
+    #[arg(long)]
+    stated_units: bool,
     /// Print the solver's iteration log.
     #[arg(long)]
     verbose: bool,
@@ -129,6 +138,14 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         )));
     }
     let sys = entry.build(&inst.params)?;
+    let units_from = match &inst.spec.units {
+        Some(_) => Some(UnitsFrom::Instance),
+        None if a.stated_units => None,
+        None => {
+            inst.spec.units = characteristic_units(sys.as_ref(), &inst.spec);
+            inst.spec.units.as_ref().map(|_| UnitsFrom::Characteristic)
+        }
+    };
     let mut warnings = inst.notes.clone();
     let Outcome {
         best: mut result,
@@ -221,8 +238,15 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     if result.status != Status::Optimal {
         say!("  {}", result.message);
     }
-    if inst.spec.units.is_some() {
-        say!("  solved in the units of the instance's [units]; every figure in its own units");
+    match (&units_from, &inst.spec.units) {
+        (Some(UnitsFrom::Instance), _) => {
+            say!("  solved in the units of the instance's [units]; every figure in its own units")
+        }
+        (Some(UnitsFrom::Characteristic), Some(u)) => say!(
+            "  solved in characteristic units ({}); every figure in the instance's own units",
+            unit_list(u, sys.info())
+        ),
+        _ => {}
     }
     if let Some(c) = &check {
         say!("  {} ({:.1} ms)", c.summary(), 1e3 * c.seconds);
@@ -233,6 +257,8 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     if let Some(p) = &a.out {
         let out = Output {
             result: &result,
+            units: inst.spec.units.as_ref(),
+            units_from,
             warnings: &warnings,
             resolution: check.as_ref(),
             passed_over: passed_over.as_ref(),
@@ -259,6 +285,10 @@ pub fn run(a: Args) -> Result<i32, CliError> {
 struct Output<'a> {
     #[serde(flatten)]
     result: &'a OcpResult,
+    /// The units the solver worked in, if not the instance's own.
+    units: Option<&'a Units>,
+    /// Where they came from.
+    units_from: Option<UnitsFrom>,
     /// Under-resolution (see [`ocp::resolution_warnings`] and
     /// [`resolution::check`]) and continuation warnings.
     warnings: &'a [String],
@@ -266,6 +296,51 @@ struct Output<'a> {
     resolution: Option<&'a ResolutionCheck>,
     /// The cheaper, under-resolved optimum `--prefer-resolved` passed over.
     passed_over: Option<&'a PassedOver>,
+}
+
+/// Where the units a problem was solved in came from.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+enum UnitsFrom {
+    /// The instance's `[units]`.
+    Instance,
+    /// [`characteristic_units`].
+    Characteristic,
+}
+
+/// The units other than `1`, by name, e.g. `time 2^-9, energy 2^18, force 2^18`.
+fn unit_list(u: &Units, info: &dmoc::system::SystemInfo) -> String {
+    let named = |names: &[&str], v: &[f64]| -> Vec<(String, f64)> {
+        names
+            .iter()
+            .map(|n| n.to_string())
+            .zip(v.iter().copied())
+            .collect()
+    };
+    let constraint = |what: &str, v: &[f64]| -> Vec<(String, f64)> {
+        (0..v.len())
+            .map(|i| format!("{what} {i}"))
+            .zip(v.iter().copied())
+            .collect()
+    };
+    [
+        ("time".to_string(), u.time),
+        ("energy".to_string(), u.energy),
+        ("objective".to_string(), u.objective),
+    ]
+    .into_iter()
+    .chain(named(info.coords, &u.coordinates))
+    .chain(named(info.controls, &u.controls))
+    .chain(u.outputs.iter().cloned())
+    .chain(constraint("node constraint", &u.node_constraints))
+    .chain(constraint("midpoint constraint", &u.midpoint_constraints))
+    .filter(|(_, v)| *v != 1.0)
+    .map(|(name, v)| match v.log2() {
+        e if e == e.round() => format!("{name} 2^{e}"),
+        _ => format!("{name} {v}"),
+    })
+    .collect::<Vec<_>>()
+    .join(", ")
 }
 
 /// The start of a resolution check's refinement: the optimum resampled,
@@ -319,7 +394,7 @@ fn best_of_starts(
         &inst.spec,
         &inst.settings,
         ms,
-        &hopping(hops, nlp.layout().n),
+        &hopping(hops, &inst.spec),
     )?;
     for run in &ms.runs[..k] {
         say!("{}", start_line(run));
@@ -341,11 +416,13 @@ fn best_of_starts(
     pick(ms, runs)
 }
 
-/// `hops` hops a round over `n` coordinates of [`HOP_AMPLITUDE`].
-fn hopping(hops: usize, n: usize) -> Hopping {
+/// `hops` hops a round of [`HOP_AMPLITUDE`] on every coordinate, in the
+/// coordinate units the spec is solved in ([`multistart::coordinate_units`]).
+fn hopping(hops: usize, spec: &dmoc::transcription::Spec) -> Hopping {
+    let units = multistart::coordinate_units(spec);
     Hopping {
         hops,
-        ..Hopping::around(vec![HOP_AMPLITUDE; n], vec![1.0; n])
+        ..Hopping::around(vec![HOP_AMPLITUDE; units.len()], units)
     }
 }
 
@@ -365,7 +442,6 @@ fn continued(
     hops: usize,
     coarse_nodes: usize,
 ) -> Result<(Outcome, Vec<String>), CliError> {
-    let n = sys.info().coords.len();
     let c = continuation::solve_with(
         sys,
         &inst.spec,
@@ -373,7 +449,7 @@ fn continued(
         coarse_nodes,
         |nlp| Ok::<_, OcpError>(multistart::generic_starts(nlp, guess, k)),
         |fine, layout, name, coarse| Ok(continuation::refinement_start(fine, layout, name, coarse)),
-        (hops > 0).then(|| hopping(hops, n)).as_ref(),
+        (hops > 0).then(|| hopping(hops, &inst.spec)).as_ref(),
     )?;
     let what = |l: &continuation::Level| if l.refined { "refinements" } else { "starts" };
     for (l, level) in c.levels.iter().enumerate() {

@@ -40,7 +40,7 @@ impl Dmoc<'_> {
             .collect()
     }
 
-    /// An initial guess of the given shape, ending at `end` (default: [`Dmoc::guess_end`]).
+    /// An initial guess of the given shape, ending at `end` (default: the problem's end, `Dmoc::guess_end`).
     pub fn guess(&self, shape: Guess, end: Option<&[f64]>) -> Vec<f64> {
         let l = self.layout();
         let s = self.spec();

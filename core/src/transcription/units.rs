@@ -10,7 +10,8 @@
 //! `coordinate / time`. A problem whose natural size differs from the
 //! solver's by orders of magnitude (a fish ten times the paper's, a strike a
 //! thousand times shorter) states its units so that in them it is of
-//! ordinary size; results come back in the spec's own units.
+//! ordinary size; results come back in the spec's own units. A spec that
+//! states none can have them measured ([`super::characteristic_units()`]).
 
 use super::Layout;
 use crate::in_units::NlpUnits;

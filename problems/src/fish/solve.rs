@@ -985,7 +985,7 @@ fn rests_on_pitch_bound(r: &OcpResult) -> bool {
 
 /// Checks the resolution of `r`'s optimum ([`dmoc_core::resolution`]): refined
 /// on `2N − 1` nodes from its trajectory and multipliers, like a step of
-/// [`continuation`]. Records the check in `r.resolution` and, when the
+/// the continuation in N. Records the check in `r.resolution` and, when the
 /// optimum is not resolved, its warning in `r.warnings`; when it is, drops
 /// the trajectory's signs of under-resolution from them
 /// ([`ocp::resolution_warnings`], which the measurement supersedes). Does nothing to a

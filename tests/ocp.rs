@@ -20,8 +20,10 @@
 //!    their costs converge at second order — and a refinement starts from
 //!    the coarse optimum resampled, with its multipliers;
 //! 8. the cart-pole far from ordinary size (in milliseconds, kilometres, a
-//!    million times heavier) is solved in characteristic units to the reference's optimum,
-//!    rescaled, and every shipped default instance is solved as stated.
+//!    million times heavier) is solved in characteristic units to the
+//!    reference's optimum, rescaled, so are a sled's midpoint rows and a
+//!    pendulum's prescribed tip, and every shipped default instance is
+//!    solved as stated.
 //!
 //! Run with `cargo test --release --test integration ocp:: -- --nocapture` to see the tables.
 
@@ -1131,4 +1133,95 @@ fn generic_random_starts_perturb_in_the_coordinate_units() {
             s.name
         );
     }
+}
+
+/// The sled (a midpoint cost and a midpoint speed limit, rows the rule
+/// gives units of their own) with lengths × `l`, masses × `m` and time × `s`:
+/// in characteristic units it reaches the stated sled's optimum × `m² l² / s³`
+/// with the speed limit active, its midpoint rows in `D/τ`.
+#[test]
+fn the_sled_far_from_ordinary_size_keeps_its_midpoint_rows_in_their_units() {
+    let (v_max, c) = (0.6, 0.1);
+    let sled = |l: f64, m: f64, s: f64| {
+        Sled::with_params(&[
+            ("m".into(), m),
+            ("f_max".into(), 10.0 * m * l / (s * s)),
+            ("v_max".into(), v_max * l / s),
+            ("c".into(), c * m * m / (s * s)),
+        ])
+        .expect("sled")
+    };
+    let reference = solve_naive(&sled(1.0, 1.0, 1.0), &sled_spec(41, 2.0, 1.0));
+    assert_eq!(reference.status, Status::Optimal, "{}", reference.message);
+    for (l, m, s) in [(1e-4, 1.0, 1.0), (1.0, 1.0, 1e3), (1e3, 1e-3, 1e-2)] {
+        let label = format!("sled, lengths × {l}, masses × {m}, time × {s}");
+        let sys = sled(l, m, s);
+        let mut spec = sled_spec(41, 2.0 * s, l);
+        let units = characteristic_units(&sys, &spec).expect("units");
+        let (d, tau) = (units.coordinates[0], units.time);
+        assert_eq!(units.midpoint_constraints, [d / tau], "{label}");
+        spec.units = Some(units);
+        let r = solve_naive(&sys, &spec);
+        println!(
+            "{label}: {} after {} iterations in units (the stated sled: {}), cost {:.12e}",
+            r.status, r.iterations, reference.iterations, r.cost
+        );
+        assert_eq!(r.status, Status::Optimal, "{label}: {}", r.message);
+        assert!(
+            rel(r.cost, reference.cost * m * m * l * l / (s * s * s)) < 1e-8,
+            "{label}"
+        );
+        let peak =
+            r.q.windows(2)
+                .map(|w| (w[1][0] - w[0][0]) / r.h)
+                .fold(0.0, f64::max);
+        assert!(
+            rel(peak, v_max * l / s) < 1e-7,
+            "{label}: peak speed {peak}"
+        );
+    }
+}
+
+/// A prescribed output has a unit of its own: the pendulum a thousand times
+/// smaller with its tip prescribed at the end (as stated it stops "optimal"
+/// after 7 iterations at 2.2 times the optimum, whose objective of 1e-11
+/// meets the absolute tolerances early) reaches the metre pendulum's
+/// optimum × 10⁻¹² in characteristic units, its tip in `2^-10`.
+#[test]
+fn a_prescribed_output_is_solved_in_its_characteristic_unit() {
+    let entry = registry::find("pendulum").unwrap();
+    let (sin2, cos2) = 2f64.sin_cos();
+    let text = |l: f64| {
+        format!(
+            "[params]\nl = {l}\ng = {g}\ntau_max = {t}\n[time]\nduration = 5.0\nnodes = 50\n\
+             [start]\nq = {{ theta = 0.0 }}\nqdot = {{ theta = 0.0 }}\n\
+             [end]\ntip = [{x}, {y}]\nqdot = {{ theta = 0.0 }}\n",
+            g = 9.81 * l,
+            t = 3.0 * l * l,
+            x = l * sin2,
+            y = -l * cos2,
+        )
+    };
+    let solve = |l: f64| {
+        let inst = instance::parse(&text(l), entry.info, "pendulum tip").unwrap();
+        let sys = entry.build(&inst.params).unwrap();
+        let mut spec = inst.spec.clone();
+        spec.units = characteristic_units(sys.as_ref(), &spec);
+        let units = spec.units.clone();
+        (solve_naive(sys.as_ref(), &spec), units)
+    };
+    let (metre, units) = solve(1.0);
+    assert_eq!(units, None);
+    assert_eq!(metre.status, Status::Optimal, "{}", metre.message);
+    let (milli, units) = solve(1e-3);
+    let units = units.expect("units");
+    assert_eq!(units.outputs, [("tip".to_string(), 2f64.powi(-10))]);
+    println!(
+        "pendulum tip: {:.12e} in {} iterations, a thousand times smaller {:.12e} in {}",
+        metre.objective, metre.iterations, milli.objective, milli.iterations
+    );
+    assert_eq!(milli.status, Status::Optimal, "{}", milli.message);
+    assert!(rel(milli.objective, 1e-12 * metre.objective) < 1e-8);
+    let theta = |r: &OcpResult| r.q.last().unwrap()[0];
+    assert!((theta(&milli) - theta(&metre)).abs() < 1e-7);
 }

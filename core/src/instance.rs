@@ -29,6 +29,8 @@
 //! [units]                       # the units the solver works in (`transcription::Units`),
 //! # time = 1.0                  # each 1 unless given; for a system far from
 //! # energy = 1.0                # ordinary size, so that in these units it is of it
+//!                               # (without [units] `dmoc solve` measures them:
+//!                               # `transcription::characteristic_units`)
 //! # objective = 1.0
 //! # coordinates = { theta = 1.0 }   # by name, or an array in declaration order
 //! # controls = { tau = 1.0 }

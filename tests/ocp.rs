@@ -21,9 +21,9 @@
 //!    the coarse optimum resampled, with its multipliers;
 //! 8. the cart-pole far from ordinary size (in milliseconds, kilometres, a
 //!    million times heavier) is solved in characteristic units to the
-//!    reference's optimum, rescaled, so are a sled's midpoint rows and a
-//!    pendulum's prescribed tip, and every shipped default instance is
-//!    solved as stated.
+//!    reference's optimum, rescaled, so are a sled's midpoint rows, a
+//!    pendulum's prescribed tip and a free horizon, and every shipped
+//!    default instance is solved as stated.
 //!
 //! Run with `cargo test --release --test integration ocp:: -- --nocapture` to see the tables.
 
@@ -1224,4 +1224,42 @@ fn a_prescribed_output_is_solved_in_its_characteristic_unit() {
     assert!(rel(milli.objective, 1e-12 * metre.objective) < 1e-8);
     let theta = |r: &OcpResult| r.q.last().unwrap()[0];
     assert!((theta(&milli) - theta(&metre)).abs() < 1e-7);
+}
+
+/// A free horizon in characteristic units: the cart-pole with `w_T = 10`
+/// and `T ∈ [1, 4]` s, and the same two thousand times faster (`w_T` ×
+/// 10¹², the bounds × 10⁻³; as stated it ends at the iteration limit,
+/// infeasible), reach the same optimum, × 10⁹, and the same duration, × 10⁻³.
+#[test]
+fn a_free_horizon_far_from_ordinary_size_is_solved_in_characteristic_units() {
+    let entry = registry::find("cartpole").unwrap();
+    let solve = |s: f64| {
+        let text = cartpole_in_other_units(1.0, 1.0, s).replace(
+            "nodes = 50\n",
+            &format!(
+                "nodes = 50\nfree = true\ntime_weight = {}\nduration_bounds = [{}, {}]\n",
+                10.0 / s.powi(4),
+                s,
+                4.0 * s
+            ),
+        );
+        let inst = instance::parse(&text, entry.info, "time-free cart-pole").unwrap();
+        assert!(inst.spec.free_time.is_some());
+        let sys = entry.build(&inst.params).unwrap();
+        let mut spec = inst.spec.clone();
+        spec.units = characteristic_units(sys.as_ref(), &spec);
+        let time_unit = spec.units.as_ref().map_or(1.0, |u| u.time);
+        let r = solve_naive(sys.as_ref(), &spec);
+        assert_eq!(r.status, Status::Optimal, "{}", r.message);
+        (r, time_unit)
+    };
+    let (a, tau_a) = solve(1.0);
+    let (b, tau_b) = solve(1e-3);
+    println!(
+        "time-free cart-pole: {:.10e} over {:.10} s ({} it); 2 ms: {:.10e} over {:.10e} s ({} it)",
+        a.objective, a.duration, a.iterations, b.objective, b.duration, b.iterations
+    );
+    assert_eq!((tau_a, tau_b), (1.0, 2f64.powi(-9)));
+    assert!(rel(b.objective, 1e9 * a.objective) < 1e-8);
+    assert!(rel(b.duration, 1e-3 * a.duration) < 1e-7);
 }

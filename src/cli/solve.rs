@@ -285,7 +285,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
 struct Output<'a> {
     #[serde(flatten)]
     result: &'a OcpResult,
-    /// The units the solver worked in, if not the instance's own.
+    /// The units the solver worked in (`None`: the numbers as stated).
     units: Option<&'a Units>,
     /// Where they came from.
     units_from: Option<UnitsFrom>,

@@ -23,11 +23,11 @@
 //! - a prescribed output, a node or a midpoint constraint: the largest change
 //!   of its rows when one argument moves by its unit.
 //!
-//! Each measure becomes the power of two nearest it, or `1` when it lies in
-//! [`ORDINARY`] (`1/16 … 16`). When every unit is `1` the rule gives `None`
-//! and the problem is solved as stated, bit for bit as before the rule: so
-//! is every problem file of `dmoc solve` in its default instance (a test
-//! says so). With units that are powers of two the program in them is the
+//! Each measure becomes the power of two nearest it, or `1` when it lies
+//! within the factor [`ORDINARY`] of one (`1/16 < x < 16`). When every
+//! unit is `1` the rule gives `None` and the problem is solved as stated,
+//! bit for bit as before the rule: so is every problem file of `dmoc solve`
+//! in its default instance (a test says so). With units that are powers of two the program in them is the
 //! stated one scaled exactly, so only the solver's absolute numbers
 //! (tolerances, regularizations, safeguards) see a difference.
 //!
@@ -35,12 +35,14 @@
 //! [`crate::in_units`]), and the fish's own rule, which follows its physics
 //! (`dmoc_problems::fish::units`).
 
+use super::units::power_of_two_beyond;
 use super::{Spec, Units};
 use crate::jet::{Order, ScalarJet, VectorJet};
 use crate::system::System;
 
-/// The range of measures taken as ordinary: a measure inside it gives the unit `1`.
-pub const ORDINARY: (f64, f64) = (1.0 / 16.0, 16.0);
+/// The factor within which a measure is ordinary: one between `1/16` and
+/// `16` gives the unit `1`.
+pub const ORDINARY: f64 = 16.0;
 
 /// The characteristic units of `spec` (the rule of the module header), or
 /// `None` when every one is `1` or the spec's vectors do not fit the problem
@@ -207,14 +209,11 @@ fn vector_change(j: &VectorJet, units: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The unit a measure `x` gives: the power of two nearest it (in the
-/// logarithm), or `1` if it lies in [`ORDINARY`] or is zero, infinite or NaN
-/// (no evidence of a scale).
-pub fn snap(x: f64) -> f64 {
-    if !(x.is_finite() && x > 0.0) || (ORDINARY.0..=ORDINARY.1).contains(&x) {
-        return 1.0;
-    }
-    2f64.powi(x.log2().round() as i32)
+/// The unit a measure `x` gives: the power of two nearest it, or `1` within
+/// the factor [`ORDINARY`] of one or when `x` is zero, infinite or NaN (no
+/// evidence of a scale).
+fn snap(x: f64) -> f64 {
+    power_of_two_beyond(x, ORDINARY)
 }
 
 #[cfg(test)]
@@ -224,13 +223,16 @@ mod tests {
     #[test]
     fn a_measure_snaps_to_the_nearest_power_of_two_outside_the_ordinary_range() {
         assert_eq!(snap(1.0), 1.0);
-        assert_eq!(snap(16.0), 1.0);
-        assert_eq!(snap(1.0 / 16.0), 1.0);
+        assert_eq!(snap(15.9), 1.0);
+        assert_eq!(snap(1.0 / 15.9), 1.0);
+        assert_eq!(snap(16.0), 16.0);
+        assert_eq!(snap(1.0 / 16.0), 1.0 / 16.0);
         assert_eq!(snap(17.0), 16.0);
         assert_eq!(snap(23.0), 32.0); // log2 23 = 4.52
         assert_eq!(snap(0.002), 2f64.powi(-9)); // log2 0.002 = −8.97
         assert_eq!(snap(1e6), 2f64.powi(20));
         assert_eq!(snap(0.0), 1.0);
+        assert_eq!(snap(-3.0), 1.0);
         assert_eq!(snap(f64::NAN), 1.0);
         assert_eq!(snap(f64::INFINITY), 1.0);
     }

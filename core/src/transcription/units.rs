@@ -60,6 +60,20 @@ impl Units {
     }
 }
 
+/// The power of two nearest `x` (in the logarithm), or `1` when `x` lies
+/// within a factor `factor` of one (`1/factor < x < factor`) or is not a
+/// positive finite number: a unit that leaves a quantity of about ordinary
+/// size as stated, and scales the others exactly.
+pub fn power_of_two_beyond(x: f64, factor: f64) -> f64 {
+    let e = x.log2();
+    if !e.is_finite() || e.abs() < factor.log2() {
+        1.0
+    } else {
+        // |e| ≤ ~1100 for any positive finite f64, so the cast is exact.
+        2f64.powi(e.round() as i32)
+    }
+}
+
 fn indexed<'a>(what: &'a str, v: &'a [f64]) -> impl Iterator<Item = (String, f64)> + 'a {
     v.iter()
         .enumerate()

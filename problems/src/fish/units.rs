@@ -20,6 +20,7 @@
 //! solved exactly as stated.
 
 use dmoc_core::transcription::Units;
+use dmoc_core::transcription::units::power_of_two_beyond;
 
 use super::body::Body;
 
@@ -83,13 +84,7 @@ impl FishUnits {
 
 /// `2^round(log₂ r)`, or `1` when `r` is within a factor of two of `1`.
 fn power_of_two_near(r: f64) -> f64 {
-    let e = r.log2();
-    if e.abs() < 1.0 || !e.is_finite() {
-        1.0
-    } else {
-        // |e| ≤ ~1100 for any positive finite f64, so the cast is exact.
-        2f64.powi(e.round() as i32)
-    }
+    power_of_two_beyond(r, 2.0)
 }
 
 #[cfg(test)]
